@@ -1,0 +1,47 @@
+# qloss: a dependency-light C++ engine for point-cloud auto-encoders trained with the quadric loss.
+# One static library per folder (core -> nn -> geometry -> losses -> tools) and the `qloss` binary.
+cmake_minimum_required(VERSION 3.25)
+project(qloss VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(QLOSS_STATIC "Link the qloss binary fully statically" ON)
+option(QLOSS_NATIVE "Compile for this machine's CPU (-march=native)" ON)
+option(QLOSS_TESTS "Build the doctest suites" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+# OpenMP through the compiler flag alone (not OpenMP::OpenMP_CXX, which names libgomp.so), so that
+# a -static link picks libgomp.a.
+add_library(qloss_openmp INTERFACE)
+separate_arguments(QLOSS_OPENMP_FLAGS UNIX_COMMAND "${OpenMP_CXX_FLAGS}")
+target_compile_options(qloss_openmp INTERFACE ${QLOSS_OPENMP_FLAGS})
+target_link_options(qloss_openmp INTERFACE ${QLOSS_OPENMP_FLAGS})
+
+# Eigen's own threading is off: all parallelism is our OpenMP loops with fixed-size chunks.
+add_compile_definitions(EIGEN_DONT_PARALLELIZE QLOSS_VERSION="${PROJECT_VERSION}")
+# -Wmaybe-uninitialized: GCC 12 false positives inside Eigen's AVX-512 kernels.
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
+if(QLOSS_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+# Everything includes from the repository root: #include "core/tensor.h".
+include_directories(${CMAKE_SOURCE_DIR})
+
+add_subdirectory(core)
+add_subdirectory(nn)
+add_subdirectory(geometry)
+add_subdirectory(losses)
+add_subdirectory(tools)
+
+if(QLOSS_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,46 @@
+// autograd.h: grad mode, recording ops on the tape, and the helpers every backward uses.
+//
+// An op is written as (STYLE habit 4):
+//   Tensor relu(const Tensor& x) {
+//     Tensor y = empty_like_shape(x.shape());
+//     ... forward into y ...
+//     record(y, "relu", {x}, [x](TensorImpl& y) { ... accumulate into grad_or_null(x) ... });
+//     return y;
+//   }
+// record() attaches the closure only when grad mode is on and some input requires grad, so no-grad
+// work (evaluation, kNN) builds no graph at all. A closure captures its inputs by value (handles)
+// and must never capture its output (that would be a reference cycle): the output is passed in.
+#pragma once
+#include <functional>
+#include <vector>
+
+#include "core/tensor.h"
+
+namespace qloss {
+
+bool grad_enabled();
+
+// Within its scope no op records a graph (like torch.no_grad()).
+class NoGradGuard {
+ public:
+  NoGradGuard();
+  ~NoGradGuard();
+  NoGradGuard(const NoGradGuard&) = delete;
+  NoGradGuard& operator=(const NoGradGuard&) = delete;
+
+ private:
+  bool previous_;
+};
+
+// Attach the backward of op `op` to `out` if grad mode is on and any input requires grad.
+void record(Tensor& out, const char* op, std::vector<Tensor> inputs,
+            std::function<void(TensorImpl& out)> backward);
+
+// The gradient buffer of an input inside a backward closure, or nullptr when that input does not
+// require grad (then its gradient is not computed at all).
+float* grad_or_null(const Tensor& t);
+
+// A new leaf that shares nothing with the graph: same values, no gradient history.
+Tensor detach(const Tensor& x);
+
+}  // namespace qloss

@@ -1,0 +1,143 @@
+// reduce.cpp: sum, mean and max over an axis or over everything, forward with backward.
+//
+// An axis splits x into (outer, A, inner): y[o, i] = reduce over a of x[o, a, i]. Sums accumulate in
+// double in the order a = 0, 1, ...; the total sum adds fixed-size chunk partials in chunk order.
+#include <cmath>
+
+#include "core/autograd.h"
+#include "core/error.h"
+#include "core/ops.h"
+#include "core/parallel.h"
+
+namespace qloss {
+
+static constexpr int64_t kGrain = 1 << 14;
+static constexpr int64_t kInnerBlock = 256;
+
+struct AxisSplit {
+  int64_t outer = 1, axis = 1, inner = 1;
+  Shape out;  // the reduced shape, with or without the kept axis
+};
+
+static AxisSplit split_axis(const Shape& s, int axis, bool keepdim, const char* op) {
+  const int a = normalize_axis(axis, s.rank, op);
+  AxisSplit r;
+  for (int i = 0; i < a; ++i) r.outer *= s[i];
+  r.axis = s[a];
+  for (int i = a + 1; i < s.rank; ++i) r.inner *= s[i];
+  std::vector<int64_t> dims;
+  for (int i = 0; i < s.rank; ++i)
+    if (i != a) dims.push_back(s[i]);
+    else if (keepdim) dims.push_back(1);
+  r.out = Shape(dims);
+  return r;
+}
+
+// y[o, i] = (sum over a of x[o, a, i]) / divisor;  dx[o, a, i] += dy[o, i] / divisor.
+static Tensor sum_axis(const char* op, const Tensor& x, int axis, bool keepdim, double divisor) {
+  const AxisSplit s = split_axis(x.shape(), axis, keepdim, op);
+  Tensor y = empty_like_shape(s.out);
+  const float* px = x.data();
+  float* py = y.data();
+  const int64_t blocks = (s.inner + kInnerBlock - 1) / kInnerBlock;
+  parallel_for(s.outer * blocks, 1, [&](int64_t begin, int64_t end) {
+    double acc[kInnerBlock];
+    for (int64_t job = begin; job < end; ++job) {
+      const int64_t o = job / blocks, i0 = (job % blocks) * kInnerBlock;
+      const int64_t ni = std::min(kInnerBlock, s.inner - i0);
+      std::fill(acc, acc + ni, 0.0);
+      for (int64_t a = 0; a < s.axis; ++a) {
+        const float* row = px + (o * s.axis + a) * s.inner + i0;
+        for (int64_t i = 0; i < ni; ++i) acc[i] += row[i];
+      }
+      for (int64_t i = 0; i < ni; ++i) py[o * s.inner + i0 + i] = float(acc[i] / divisor);
+    }
+  });
+  record(y, op, {x}, [x, s, divisor](TensorImpl& out) {
+    float* gx = grad_or_null(x);
+    const float* g = out.grad.data();
+    parallel_for(s.outer * s.axis, 16, [&](int64_t begin, int64_t end) {
+      for (int64_t r = begin; r < end; ++r) {
+        const float* grow = g + (r / s.axis) * s.inner;
+        float* gxrow = gx + r * s.inner;
+        for (int64_t i = 0; i < s.inner; ++i) gxrow[i] += float(grow[i] / divisor);
+      }
+    });
+  });
+  return y;
+}
+
+// y = (sum of all x) / divisor, from chunk partials added in chunk order.
+static Tensor sum_all(const char* op, const Tensor& x, double divisor) {
+  const int64_t n = x.numel();
+  std::vector<double> partial(size_t(chunk_count(n, kGrain)), 0.0);
+  const float* px = x.data();
+  parallel_for(n, kGrain, [&](int64_t begin, int64_t end) {
+    double acc = 0.0;
+    for (int64_t i = begin; i < end; ++i) acc += px[i];
+    partial[size_t(begin / kGrain)] = acc;
+  });
+  double total = 0.0;
+  for (double p : partial) total += p;
+  Tensor y = Tensor::scalar(float(total / divisor));
+  record(y, op, {x}, [x, divisor](TensorImpl& out) {
+    float* gx = grad_or_null(x);
+    const float g = float(out.grad[0] / divisor);
+    parallel_for(x.numel(), kGrain, [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i) gx[i] += g;
+    });
+  });
+  return y;
+}
+
+Tensor sum(const Tensor& x) { return sum_all("sum", x, 1.0); }
+Tensor sum(const Tensor& x, int axis, bool keepdim) { return sum_axis("sum", x, axis, keepdim, 1.0); }
+
+Tensor mean(const Tensor& x) {
+  QLOSS_CHECK(x.numel() > 0, "mean: the tensor of shape ", x.shape().str(), " is empty");
+  return sum_all("mean", x, double(x.numel()));
+}
+
+Tensor mean(const Tensor& x, int axis, bool keepdim) {
+  const int64_t n = x.shape()[normalize_axis(axis, x.rank(), "mean")];
+  QLOSS_CHECK(n > 0, "mean: axis ", axis, " of shape ", x.shape().str(), " is empty");
+  return sum_axis("mean", x, axis, keepdim, double(n));
+}
+
+// y[o, i] = max over a of x[o, a, i] (NaN wins, ties -> lowest a);  dx[o, argmax, i] += dy[o, i].
+MaxResult max(const Tensor& x, int axis, bool keepdim) {
+  const AxisSplit s = split_axis(x.shape(), axis, keepdim, "max");
+  QLOSS_CHECK(s.axis > 0, "max: axis ", axis, " of shape ", x.shape().str(), " is empty");
+  MaxResult r{empty_like_shape(s.out), Indices{s.out, std::vector<int64_t>(size_t(s.out.numel()))}};
+  const float* px = x.data();
+  float* py = r.values.data();
+  int64_t* pi = r.indices.data.data();
+  parallel_for(s.outer * s.inner, kGrain / 16, [&](int64_t begin, int64_t end) {
+    for (int64_t j = begin; j < end; ++j) {
+      const int64_t o = j / s.inner, i = j % s.inner;
+      const float* col = px + o * s.axis * s.inner + i;
+      float best = col[0];
+      int64_t arg = 0;
+      for (int64_t a = 1; a < s.axis; ++a) {
+        const float v = col[a * s.inner];
+        if (v > best || (std::isnan(v) && !std::isnan(best))) best = v, arg = a;
+      }
+      py[j] = best;
+      pi[j] = arg;
+    }
+  });
+  std::vector<int64_t> arg = r.indices.data;
+  record(r.values, "max", {x}, [x, s, arg = std::move(arg)](TensorImpl& out) {
+    float* gx = grad_or_null(x);
+    const float* g = out.grad.data();
+    parallel_for(s.outer * s.inner, kGrain, [&](int64_t begin, int64_t end) {
+      for (int64_t j = begin; j < end; ++j) {
+        const int64_t o = j / s.inner, i = j % s.inner;
+        gx[(o * s.axis + arg[size_t(j)]) * s.inner + i] += g[j];
+      }
+    });
+  });
+  return r;
+}
+
+}  // namespace qloss

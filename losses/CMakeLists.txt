@@ -1,0 +1,1 @@
+# losses/: arrives with the losses issue.

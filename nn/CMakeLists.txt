@@ -1,0 +1,10 @@
+# qloss_nn: modules, layers, BatchNorm, initialisation, Adam, checkpoints (on top of core).
+add_library(qloss_nn STATIC
+  module.cpp
+  layers.cpp
+  batchnorm.cpp
+  init.cpp
+  adam.cpp
+  checkpoint.cpp
+)
+target_link_libraries(qloss_nn PUBLIC qloss_core)

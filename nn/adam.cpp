@@ -1,0 +1,54 @@
+// adam.cpp: Adam's update, parallel over elements (each element is independent).
+#include "nn/adam.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/parallel.h"
+
+namespace qloss {
+
+Adam::Adam(std::vector<std::pair<std::string, Tensor>> params, AdamOptions opts) : options(opts) {
+  QLOSS_CHECK(opts.lr > 0.0, "Adam: learning rate must be > 0, got ", opts.lr);
+  QLOSS_CHECK(opts.beta1 >= 0.0 && opts.beta1 < 1.0 && opts.beta2 >= 0.0 && opts.beta2 < 1.0,
+              "Adam: betas must be in [0, 1), got ", opts.beta1, ", ", opts.beta2);
+  QLOSS_CHECK(opts.eps >= 0.0 && opts.weight_decay >= 0.0, "Adam: eps and weight decay must be >= 0");
+  for (auto& [name, p] : params) {
+    const size_t n = size_t(p.numel());
+    slots_.push_back({name, p, std::vector<float>(n, 0.0f), std::vector<float>(n, 0.0f)});
+  }
+}
+
+void Adam::step() {
+  ++steps;
+  const double bc1 = 1.0 - std::pow(options.beta1, double(steps));
+  const double bc2_sqrt = std::sqrt(1.0 - std::pow(options.beta2, double(steps)));
+  const float b1 = float(options.beta1), b2 = float(options.beta2), one_b1 = float(1.0 - options.beta1),
+              one_b2 = float(1.0 - options.beta2), wd = float(options.weight_decay), eps = float(options.eps),
+              neg_step = float(-(options.lr / bc1)), bc2s = float(bc2_sqrt);
+  for (Slot& s : slots_) {
+    if (!s.param.has_grad()) continue;
+    float *p = s.param.data(), *m = s.exp_avg.data(), *v = s.exp_avg_sq.data();
+    const float* g = s.param.grad().data();
+    parallel_for(s.param.numel(), 1 << 14, [&](int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) {
+        const float gi = wd != 0.0f ? g[i] + wd * p[i] : g[i];
+        m[i] = m[i] * b1 + one_b1 * gi;
+        v[i] = v[i] * b2 + one_b2 * gi * gi;
+        const float denom = std::sqrt(v[i]) / bc2s + eps;
+        p[i] = p[i] + neg_step * m[i] / denom;
+      }
+    });
+  }
+}
+
+void Adam::zero_grad() {
+  for (Slot& s : slots_) s.param.zero_grad();
+}
+
+double step_lr(double base_lr, int64_t epoch, int64_t step_size, double gamma) {
+  QLOSS_CHECK(step_size > 0, "StepLR: step size must be > 0, got ", step_size);
+  return base_lr * std::pow(gamma, double(epoch / step_size));
+}
+
+}  // namespace qloss

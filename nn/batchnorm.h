@@ -1,0 +1,44 @@
+// batchnorm.h: BatchNorm1d and BatchNorm2d (Ioffe & Szegedy 2015) with PyTorch's semantics.
+//
+// x is (B, C), (B, C, L) or (B, C, H, W); statistics are per channel c over the n = B * L (or
+// B * H * W) values of that channel.
+//   training: mean, var = batch mean and biased variance; y = γ (x − mean) / sqrt(var + eps) + β;
+//             running_mean ← (1 − m) running_mean + m mean,
+//             running_var  ← (1 − m) running_var + m var · n / (n − 1)   (unbiased), m = momentum
+//   eval:     the running statistics take the place of mean and var.
+// One fused op (batch_norm) with its backward, rather than a composition of ~10 elementwise ops:
+// it is on every layer of the model. Its composed twin is the test oracle in tests/nn.
+#pragma once
+#include "nn/module.h"
+
+namespace qloss {
+
+// Normalise x per channel; in training mode also updates running_mean / running_var in place.
+// Gradients flow to x, weight and bias.
+Tensor batch_norm(const Tensor& x, const Tensor& weight, const Tensor& bias, Tensor& running_mean,
+                  Tensor& running_var, bool training, float momentum, float eps);
+
+class BatchNorm : public Module {
+ public:
+  BatchNorm(int64_t channels, int spatial_rank, float eps = 1e-5f, float momentum = 0.1f);
+  Tensor forward(const Tensor& x);
+  void reset_parameters(Rng& rng) override;
+
+  Tensor weight, bias, running_mean, running_var;
+  int64_t num_batches_tracked = 0;
+  int64_t channels;
+  int spatial_rank;  // 0 or 1 for BatchNorm1d ((B, C) or (B, C, L)), 2 for BatchNorm2d
+  float eps, momentum;
+};
+
+class BatchNorm1d : public BatchNorm {
+ public:
+  explicit BatchNorm1d(int64_t channels) : BatchNorm(channels, 1) {}
+};
+
+class BatchNorm2d : public BatchNorm {
+ public:
+  explicit BatchNorm2d(int64_t channels) : BatchNorm(channels, 2) {}
+};
+
+}  // namespace qloss

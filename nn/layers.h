@@ -1,0 +1,53 @@
+// layers.h: Linear and the pointwise (kernel size 1) convolutions, with PyTorch's names, shapes and
+// default initialisation; the activations as functions.
+//
+//   Linear:  x (B, in)        -> y = x Wᵀ + b       (B, out)      weight (out, in), bias (out)
+//   Conv1d:  x (B, Cin, L)    -> y = W x + b        (B, Cout, L)  weight (Cout, Cin, 1)
+//   Conv2d:  x (B, Cin, H, W) -> y = W x + b        (B, Cout, H, W) weight (Cout, Cin, 1, 1)
+// A pointwise convolution is one matrix product per sample: the weight as a (Cout, Cin) matrix
+// times the sample's (Cin, positions) matrix; its gradients are those of matmul and add.
+#pragma once
+#include "core/ops.h"
+#include "nn/module.h"
+
+namespace qloss {
+
+class Linear : public Module {
+ public:
+  Linear(int64_t in_features, int64_t out_features, bool bias = true);
+  Tensor forward(const Tensor& x) const;
+  void reset_parameters(Rng& rng) override;
+
+  Tensor weight, bias;  // bias undefined when built without one
+};
+
+// Kernel-size-1 convolution over `spatial_rank` (1 or 2) trailing dimensions.
+class PointwiseConv : public Module {
+ public:
+  PointwiseConv(int64_t in_channels, int64_t out_channels, bool bias, int spatial_rank);
+  Tensor forward(const Tensor& x) const;
+  void reset_parameters(Rng& rng) override;
+
+  Tensor weight, bias;
+  int64_t in_channels, out_channels;
+  int spatial_rank;
+};
+
+class Conv1d : public PointwiseConv {
+ public:
+  Conv1d(int64_t in_channels, int64_t out_channels, bool bias = true)
+      : PointwiseConv(in_channels, out_channels, bias, 1) {}
+};
+
+class Conv2d : public PointwiseConv {
+ public:
+  Conv2d(int64_t in_channels, int64_t out_channels, bool bias = true)
+      : PointwiseConv(in_channels, out_channels, bias, 2) {}
+};
+
+// Fill t with U(-bound, bound) from rng, in element order.
+void uniform_fill(Tensor& t, float bound, Rng& rng);
+// Fill t with N(mean, std) from rng, in element order.
+void normal_fill(Tensor& t, float mean, float std, Rng& rng);
+
+}  // namespace qloss

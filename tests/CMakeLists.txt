@@ -1,0 +1,23 @@
+# One doctest executable per folder of the tree; ctest runs every test case on its own.
+find_package(doctest REQUIRED)
+include(doctest)
+
+add_library(qloss_test_main STATIC test_main.cpp)
+target_link_libraries(qloss_test_main PUBLIC doctest::doctest)
+target_compile_definitions(qloss_test_main PUBLIC
+  QLOSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  QLOSS_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+
+# qloss_add_test(NAME LIBS lib... SOURCES file...)
+function(qloss_add_test name)
+  cmake_parse_arguments(T "" "" "LIBS;SOURCES" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE qloss_test_main ${T_LIBS})
+  doctest_discover_tests(${name} TEST_PREFIX "${name}: ")
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(nn)
+add_subdirectory(geometry)
+add_subdirectory(losses)
+add_subdirectory(tools)

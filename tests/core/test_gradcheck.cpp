@@ -1,0 +1,96 @@
+// test_gradcheck.cpp: one table, one row per differentiable op of core/ (ggml's test-backend-ops
+// style). Every row of core/README.md's derivatives table names the row here that checks it.
+#include <doctest/doctest.h>
+
+#include "core/ops.h"
+#include "tests/core/gradcheck.h"
+
+namespace qloss::test {
+
+struct GradRow {
+  const char* name;
+  std::vector<Shape> shapes;
+  std::vector<Domain> domains;  // one per input
+  OpFn f;
+  float eps = 1e-2f;
+};
+
+static const std::vector<GradRow>& rows() {
+  using V = const std::vector<Tensor>&;
+  const Domain A = Domain::Any, P = Domain::Positive, Z = Domain::AwayZero, D = Domain::Distinct;
+  static const std::vector<GradRow> table = {
+      {"add", {{2, 3}, {2, 3}}, {A, A}, [](V x) { return add(x[0], x[1]); }},
+      {"add_broadcast", {{2, 3, 4}, {3, 1}}, {A, A}, [](V x) { return add(x[0], x[1]); }},
+      {"add_scalar_tensor", {{2, 3}, {}}, {A, A}, [](V x) { return add(x[0], x[1]); }},
+      {"sub_broadcast", {{4}, {2, 3, 4}}, {A, A}, [](V x) { return sub(x[0], x[1]); }},
+      {"mul", {{3, 5}, {3, 5}}, {A, A}, [](V x) { return mul(x[0], x[1]); }},
+      {"mul_broadcast", {{2, 1, 4}, {3, 1}}, {A, A}, [](V x) { return mul(x[0], x[1]); }},
+      {"div", {{3, 4}, {3, 4}}, {A, P}, [](V x) { return div(x[0], x[1]); }},
+      {"div_broadcast", {{2, 3, 4}, {1, 3, 1}}, {A, P}, [](V x) { return div(x[0], x[1]); }},
+      {"add_scalar", {{2, 5}}, {A}, [](V x) { return add_scalar(x[0], 0.7f); }},
+      {"mul_scalar", {{2, 5}}, {A}, [](V x) { return mul_scalar(x[0], -1.3f); }},
+      {"relu", {{4, 5}}, {Z}, [](V x) { return relu(x[0]); }},
+      {"leaky_relu", {{4, 5}}, {Z}, [](V x) { return leaky_relu(x[0], 0.2f); }},
+      {"tanh", {{4, 5}}, {A}, [](V x) { return tanh(x[0]); }},
+      {"exp", {{4, 5}}, {A}, [](V x) { return exp(x[0]); }},
+      {"log", {{4, 5}}, {P}, [](V x) { return log(x[0]); }},
+      {"sqrt", {{4, 5}}, {P}, [](V x) { return sqrt(x[0]); }},
+      {"square", {{4, 5}}, {A}, [](V x) { return square(x[0]); }},
+      {"matmul", {{3, 4}, {4, 5}}, {A, A}, [](V x) { return matmul(x[0], x[1]); }},
+      {"matmul_batched", {{2, 3, 4}, {2, 4, 5}}, {A, A}, [](V x) { return matmul(x[0], x[1]); }},
+      {"matmul_shared_left", {{3, 4}, {2, 4, 5}}, {A, A}, [](V x) { return matmul(x[0], x[1]); }},
+      {"matmul_shared_right", {{2, 3, 4}, {4, 5}}, {A, A}, [](V x) { return matmul(x[0], x[1]); }},
+      {"sum", {{3, 4, 2}}, {A}, [](V x) { return sum(x[0]); }},
+      {"sum_axis", {{3, 4, 2}}, {A}, [](V x) { return sum(x[0], 1); }},
+      {"sum_axis_keepdim", {{3, 4, 2}}, {A}, [](V x) { return sum(x[0], -1, true); }},
+      {"mean", {{3, 4, 2}}, {A}, [](V x) { return mean(x[0]); }},
+      {"mean_axis", {{3, 4, 2}}, {A}, [](V x) { return mean(x[0], 0); }},
+      {"max_axis", {{3, 5, 4}}, {D}, [](V x) { return max(x[0], 1).values; }, 1e-2f},
+      {"max_last_keepdim", {{2, 3, 6}}, {D}, [](V x) { return max(x[0], -1, true).values; }, 1e-2f},
+      {"reshape", {{2, 6}}, {A}, [](V x) { return reshape(x[0], {3, -1}); }},
+      {"permute", {{2, 3, 4, 2}}, {A}, [](V x) { return permute(x[0], {2, 0, 3, 1}); }},
+      {"transpose", {{2, 3, 4}}, {A}, [](V x) { return transpose(x[0], 1, 2); }},
+      {"concat", {{2, 1, 3}, {2, 4, 3}, {2, 2, 3}}, {A, A, A}, [](V x) { return concat({x[0], x[1], x[2]}, 1); }},
+      {"slice", {{3, 6, 2}}, {A}, [](V x) { return slice(x[0], 1, 2, 5); }},
+      {"index_select", {{5, 3}}, {A}, [](V x) { return index_select(x[0], 0, {4, 0, 4, 2, 4}); }},
+      {"index_select_middle", {{2, 4, 3}}, {A}, [](V x) { return index_select(x[0], 1, {3, 3, 1}); }},
+      {"gather", {{2, 4, 3}}, {A},
+       [](V x) { return gather(x[0], 1, Indices{{2, 5, 2}, {0, 3, 1, 1, 3, 0, 2, 2, 3, 3, 1, 0, 0, 0, 2, 3, 1, 2, 3, 3}}); }},
+      {"composite_chain", {{2, 3}, {3, 4}}, {A, A},
+       [](V x) { return sum(tanh(matmul(x[0], x[1])), 0); }},
+      {"composite_reuse", {{3, 3}}, {A}, [](V x) { return mul(x[0], add(x[0], square(x[0]))); }},
+  };
+  return table;
+}
+
+TEST_CASE("gradcheck: every op of core/") {
+  uint64_t seed = 1;
+  for (const GradRow& row : rows()) {
+    SUBCASE(row.name) {
+      Rng rng(seed, 3);
+      std::vector<Tensor> inputs;
+      for (size_t i = 0; i < row.shapes.size(); ++i) inputs.push_back(random_input(row.shapes[i], row.domains[i], rng));
+      gradcheck(row.f, inputs, seed, row.eps);
+    }
+    ++seed;
+  }
+}
+
+// The check itself must be able to fail: a deliberately wrong gradient is caught.
+TEST_CASE("gradcheck: a wrong gradient is detected") {
+  auto wrong = [](const std::vector<Tensor>& x) {
+    Tensor y = empty_like_shape(x[0].shape());
+    for (int64_t i = 0; i < y.numel(); ++i) y.data()[i] = x[0].data()[i] * x[0].data()[i];
+    Tensor in = x[0];
+    record(y, "wrong_square", {in}, [in](TensorImpl& out) {
+      float* g = grad_or_null(in);
+      for (size_t i = 0; i < out.grad.size(); ++i) g[i] += out.grad[i] * in.data()[i];  // should be 2x
+    });
+    return y;
+  };
+  Rng rng(5, 5);
+  const GradError e = gradcheck_error(wrong, {random_input({3, 3}, Domain::Positive, rng)}, 5);
+  CHECK(e.worst > 10.0);
+}
+
+}  // namespace qloss::test

@@ -1,0 +1,94 @@
+// test_tensor.cpp: tensor basics, the tape, broadcasting values, and errors at graph-build time.
+#include <doctest/doctest.h>
+
+#include "core/autograd.h"
+#include "core/error.h"
+#include "core/ops.h"
+
+namespace qloss::test {
+
+static std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST_CASE("tensor: shapes, values and broadcasting") {
+  Tensor a = Tensor::from({2, 3}, {1, 2, 3, 4, 5, 6});
+  Tensor b = Tensor::from({3}, {10, 20, 30});
+  Tensor c = add(a, b);
+  CHECK(c.shape() == Shape{2, 3});
+  CHECK(c.values() == std::vector<float>{11, 22, 33, 14, 25, 36});
+  Tensor col = Tensor::from({2, 1}, {100, 200});
+  CHECK(mul(a, col).values() == std::vector<float>{100, 200, 300, 800, 1000, 1200});
+  CHECK(sum(a, 0).values() == std::vector<float>{5, 7, 9});
+  CHECK(transpose(a, 0, 1).values() == std::vector<float>{1, 4, 2, 5, 3, 6});
+  CHECK(slice(a, 1, 1, 3).values() == std::vector<float>{2, 3, 5, 6});
+  CHECK(Shape{2, 3}.str() == "[2, 3]");
+  CHECK(Shape{}.str() == "[]");
+}
+
+TEST_CASE("tensor: max breaks ties towards the lowest index") {
+  MaxResult r = max(Tensor::from({2, 4}, {1, 3, 3, 0, 2, 2, 2, 2}), 1);
+  CHECK(r.indices.data == std::vector<int64_t>{1, 0});
+  CHECK(r.values.values() == std::vector<float>{3, 2});
+}
+
+TEST_CASE("tensor: a shape mismatch names both shapes") {
+  Tensor a = Tensor::zeros({2, 3}), b = Tensor::zeros({4, 3});
+  CHECK(error_of([&] { add(a, b); }) == "add: shapes [2, 3] and [4, 3] cannot be broadcast together");
+  CHECK(error_of([&] { matmul(a, b); }).find("[2, 3] and [4, 3]") != std::string::npos);
+  CHECK(error_of([&] { concat({a, Tensor::zeros({2, 3, 1})}, 0); }).find("[2, 3] and [2, 3, 1]") != std::string::npos);
+  CHECK(error_of([&] { reshape(a, {4, 2}); }).find("[2, 3]") != std::string::npos);
+  CHECK(error_of([&] { index_select(a, 0, {2}); }).find("out of range") != std::string::npos);
+  CHECK(error_of([&] { gather(a, 1, Indices{{2, 1}, {0, 3}}); }).find("out of range") != std::string::npos);
+}
+
+TEST_CASE("tensor: backward from a non-scalar needs a gradient") {
+  Tensor a = Tensor::zeros({2, 3}, true);
+  Tensor y = mul_scalar(a, 2.0f);
+  CHECK(error_of([&] { y.backward(); }).find("one-element tensor, got shape [2, 3]") != std::string::npos);
+  CHECK(error_of([&] { y.backward(Tensor::zeros({3})); }).find("grad_output has shape [3]") != std::string::npos);
+  CHECK(error_of([&] { Tensor::zeros({1}).backward(); }).find("does not require grad") != std::string::npos);
+}
+
+TEST_CASE("tensor: gradients accumulate into leaves and the graph is freed") {
+  Tensor x = Tensor::from({3}, {1, 2, 3}, true);
+  Tensor y = sum(square(x));
+  CHECK_FALSE(y.is_leaf());
+  y.backward();
+  CHECK(x.grad() == std::vector<float>{2, 4, 6});
+  CHECK(y.is_leaf());  // its node was released by the sweep
+  sum(x).backward();
+  CHECK(x.grad() == std::vector<float>{3, 5, 7});
+  x.zero_grad();
+  CHECK_FALSE(x.has_grad());
+}
+
+TEST_CASE("tensor: no-grad scope and detach record nothing") {
+  Tensor x = Tensor::from({2}, {1, 2}, true);
+  {
+    NoGradGuard guard;
+    Tensor y = mul(x, x);
+    CHECK_FALSE(y.requires_grad());
+    CHECK(y.is_leaf());
+  }
+  Tensor d = detach(mul(x, x));
+  CHECK_FALSE(d.requires_grad());
+  Tensor z = sum(mul(d, x));  // gradient flows through x only, d is a constant
+  z.backward();
+  CHECK(x.grad() == std::vector<float>{1, 4});
+}
+
+TEST_CASE("tensor: a long chain does not overflow the stack") {
+  Tensor x = Tensor::from({1}, {1}, true);
+  Tensor y = x;
+  for (int i = 0; i < 100000; ++i) y = add_scalar(y, 1e-6f);
+  sum(y).backward();
+  CHECK(x.grad()[0] == 1.0f);
+}
+
+}  // namespace qloss::test

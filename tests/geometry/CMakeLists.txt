@@ -1,0 +1,11 @@
+# Two suites: simplification / refinement / part generator, and everything else in geometry/.
+file(GLOB QLOSS_GEOMETRY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+file(GLOB QLOSS_SIMPLIFY_TESTS CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_simplify*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_refine*.cpp)
+if(QLOSS_SIMPLIFY_TESTS)
+  list(REMOVE_ITEM QLOSS_GEOMETRY_TESTS ${QLOSS_SIMPLIFY_TESTS})
+  qloss_add_test(test_simplify LIBS qloss_geometry SOURCES ${QLOSS_SIMPLIFY_TESTS})
+endif()
+if(QLOSS_GEOMETRY_TESTS)
+  qloss_add_test(test_geometry LIBS qloss_geometry SOURCES ${QLOSS_GEOMETRY_TESTS})
+endif()

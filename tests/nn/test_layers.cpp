@@ -1,0 +1,135 @@
+// test_layers.cpp: gradchecks of the nn layers, the fused BatchNorm against its composed twin,
+// module names and parameter counts, initialisation, StepLR.
+#include <doctest/doctest.h>
+
+#include "core/autograd.h"
+#include "nn/adam.h"
+#include "nn/batchnorm.h"
+#include "nn/init.h"
+#include "nn/layers.h"
+#include "tests/core/gradcheck.h"
+
+namespace qloss::test {
+
+// BatchNorm in training mode composed from core ops: the oracle of the fused kernel.
+static Tensor batch_norm_composed(const Tensor& x, const Tensor& w, const Tensor& b, float eps) {
+  const int64_t B = x.size(0), C = x.size(1), L = x.numel() / (B * C);
+  Tensor x3 = reshape(x, {B, C, L});
+  Tensor mu = mean(mean(x3, 2, true), 0, true);                     // (1, C, 1)
+  Tensor d = sub(x3, mu);
+  Tensor var = mean(mean(square(d), 2, true), 0, true);             // biased
+  Tensor y = div(d, sqrt(add_scalar(var, eps)));
+  y = add(mul(y, reshape(w, {C, 1})), reshape(b, {C, 1}));
+  return reshape(y, x.shape().vec());
+}
+
+TEST_CASE("gradcheck: batch_norm in training and eval mode") {
+  for (bool training : {true, false}) {
+    Rng rng(11, training);
+    Tensor x = random_input({4, 3, 5}, Domain::Any, rng), w = random_input({3}, Domain::Positive, rng),
+           b = random_input({3}, Domain::Any, rng);
+    Tensor rm = Tensor::from({3}, {0.1f, -0.2f, 0.3f}), rv = Tensor::from({3}, {0.5f, 1.5f, 2.0f});
+    gradcheck([&](const std::vector<Tensor>& in) { return batch_norm(in[0], in[1], in[2], rm, rv, training, 0.1f, 1e-5f); },
+              {x, w, b}, 21, 1e-2f);
+  }
+}
+
+TEST_CASE("gradcheck: Linear, Conv1d and Conv2d modules") {
+  Rng rng(12, 0);
+  Linear lin(4, 3);
+  Conv1d c1(3, 2);
+  Conv2d c2(3, 2, false);
+  for (Module* m : std::vector<Module*>{&lin, &c1, &c2}) init_parameters(*m, InitScheme::PyTorch, rng);
+  gradcheck([&](const std::vector<Tensor>& in) { return lin.forward(in[0]); },
+            {random_input({2, 4}, Domain::Any, rng), lin.weight, lin.bias}, 31);
+  gradcheck([&](const std::vector<Tensor>& in) { return c1.forward(in[0]); },
+            {random_input({2, 3, 5}, Domain::Any, rng), c1.weight, c1.bias}, 32);
+  gradcheck([&](const std::vector<Tensor>& in) { return c2.forward(in[0]); },
+            {random_input({2, 3, 2, 4}, Domain::Any, rng), c2.weight}, 33);
+}
+
+TEST_CASE("batch_norm: the fused kernel equals its composition") {
+  Rng rng(13, 0);
+  Tensor x1 = random_input({4, 6, 7, 3}, Domain::Any, rng), x2 = detach(x1).set_requires_grad(true);
+  Tensor w1 = random_input({6}, Domain::Positive, rng), w2 = detach(w1).set_requires_grad(true);
+  Tensor b1 = random_input({6}, Domain::Any, rng), b2 = detach(b1).set_requires_grad(true);
+  Tensor rm = Tensor::zeros({6}), rv = Tensor::full({6}, 1.0f);
+  Tensor fused = batch_norm(x1, w1, b1, rm, rv, true, 0.1f, 1e-5f), composed = batch_norm_composed(x2, w2, b2, 1e-5f);
+  std::vector<float> R(size_t(fused.numel()));
+  for (float& r : R) r = rng.normal();
+  fused.backward(Tensor::from(fused.shape(), R));
+  composed.backward(Tensor::from(composed.shape(), R));
+  for (int64_t i = 0; i < fused.numel(); ++i) REQUIRE(fused.data()[i] == doctest::Approx(composed.data()[i]).epsilon(1e-4));
+  for (int64_t i = 0; i < x1.numel(); ++i) REQUIRE(x1.grad()[size_t(i)] == doctest::Approx(x2.grad()[size_t(i)]).epsilon(1e-3).scale(1));
+  for (int64_t i = 0; i < 6; ++i) {
+    CHECK(w1.grad()[size_t(i)] == doctest::Approx(w2.grad()[size_t(i)]).epsilon(1e-4));
+    CHECK(b1.grad()[size_t(i)] == doctest::Approx(b2.grad()[size_t(i)]).epsilon(1e-4));
+  }
+}
+
+TEST_CASE("batch_norm: errors name the shapes") {
+  BatchNorm1d bn(4);
+  CHECK_THROWS_WITH(bn.forward(Tensor::zeros({2, 5})), doctest::Contains("has 5 channels but the layer has 4"));
+  CHECK_THROWS_WITH(bn.forward(Tensor::zeros({1, 4})), doctest::Contains("more than one value per channel"));
+  BatchNorm2d bn2(4);
+  CHECK_THROWS_WITH(bn2.forward(Tensor::zeros({2, 4, 3})), doctest::Contains("BatchNorm2d expects (B, C, H, W)"));
+}
+
+struct Block : Module {
+  Conv1d conv1{3, 8};
+  BatchNorm1d bn1{8};
+  Linear fc{8, 2, false};
+  Block() {
+    register_module("conv1", conv1);
+    register_module("bn1", bn1);
+    register_module("fc", fc);
+  }
+};
+
+TEST_CASE("module: state names, counts and modes follow PyTorch") {
+  Block m;
+  std::vector<std::string> names;
+  for (auto& [n, t] : m.named_parameters()) names.push_back(n);
+  CHECK(names == std::vector<std::string>{"conv1.weight", "conv1.bias", "bn1.weight", "bn1.bias", "fc.weight"});
+  CHECK(m.named_buffers()[1].first == "bn1.running_var");
+  CHECK(m.named_counters()[0].first == "bn1.num_batches_tracked");
+  CHECK(m.parameter_count() == 3 * 8 + 8 + 8 + 8 + 16);
+  m.eval();
+  CHECK_FALSE(m.bn1.is_training());
+  m.train();
+  m.bn1.forward(Tensor::zeros({2, 8, 3}));
+  CHECK(m.bn1.num_batches_tracked == 1);
+}
+
+TEST_CASE("init: both schemes are seeded and follow their distributions") {
+  Block a, b;
+  Rng r1(7, 0), r2(7, 0);
+  init_parameters(a, InitScheme::Paper, r1);
+  init_parameters(b, InitScheme::Paper, r2);
+  CHECK(a.conv1.weight.values() == b.conv1.weight.values());
+  double s = 0, ss = 0;
+  Conv2d big(256, 256, false);
+  Rng r3(8, 0);
+  init_parameters(big, InitScheme::Paper, r3);
+  for (float v : big.weight.values()) s += v, ss += double(v) * v;
+  const double n = double(big.weight.numel()), mu = s / n, sd = std::sqrt(ss / n - mu * mu);
+  CHECK(std::abs(mu) < 1e-3);
+  CHECK(sd == doctest::Approx(0.02).epsilon(0.02));
+  init_parameters(big, InitScheme::PyTorch, r3);
+  const float bound = 1.0f / 16.0f;
+  float lo = 1, hi = -1;
+  for (float v : big.weight.values()) lo = std::min(lo, v), hi = std::max(hi, v);
+  CHECK(lo >= -bound);
+  CHECK(hi <= bound);
+  CHECK(hi > 0.99f * bound);
+}
+
+TEST_CASE("adam: StepLR decays by gamma every step_size epochs") {
+  CHECK(step_lr(1e-3, 0, 100, 0.8) == 1e-3);
+  CHECK(step_lr(1e-3, 99, 100, 0.8) == 1e-3);
+  CHECK(step_lr(1e-3, 100, 100, 0.8) == doctest::Approx(8e-4));
+  CHECK(step_lr(1e-3, 250, 100, 0.8) == doctest::Approx(6.4e-4));
+  CHECK_THROWS_WITH(Adam({}, AdamOptions{0.0}), doctest::Contains("learning rate must be > 0"));
+}
+
+}  // namespace qloss::test
