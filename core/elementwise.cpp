@@ -196,4 +196,9 @@ Tensor square(const Tensor& x) {
   return unary_op("square", x, [](float v) { return v * v; }, [](float v, float) { return 2.0f * v; });
 }
 
+Tensor abs(const Tensor& x) {
+  return unary_op("abs", x, [](float v) { return std::abs(v); },
+                  [](float v, float) { return v > 0.0f ? 1.0f : (v < 0.0f ? -1.0f : 0.0f); });
+}
+
 }  // namespace qloss

@@ -26,6 +26,7 @@ Tensor exp(const Tensor& x);
 Tensor log(const Tensor& x);
 Tensor sqrt(const Tensor& x);
 Tensor square(const Tensor& x);
+Tensor abs(const Tensor& x);  // abs'(0) = 0, as PyTorch
 
 // The broadcast shape of a and b, or an error naming op and both shapes.
 Shape broadcast_shape(const Shape& a, const Shape& b, const char* op);

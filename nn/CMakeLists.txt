@@ -6,5 +6,9 @@ add_library(qloss_nn STATIC
   init.cpp
   adam.cpp
   checkpoint.cpp
+  knn.cpp
+  dgcnn.cpp
+  atlasnet.cpp
+  autoencoder.cpp
 )
 target_link_libraries(qloss_nn PUBLIC qloss_core)

@@ -16,9 +16,12 @@ void save_checkpoint(const std::string& path, const Module& model, const Adam* o
   auto add_f32 = [&](const std::string& name, const Shape& s, const float* data) {
     views.push_back({name, "F32", s.vec(), data});
   };
-  for (auto& [name, t] : model.named_parameters()) add_f32(name, t.shape(), t.data());
-  for (auto& [name, t] : model.named_buffers()) add_f32(name, t.shape(), t.data());
-  for (auto& [name, c] : model.named_counters()) views.push_back({name, "I64", {}, c});
+  for (const StateEntry& e : model.state_dict()) {
+    if (e.counter)
+      views.push_back({e.name, "I64", {}, e.counter});
+    else
+      add_f32(e.name, e.tensor.shape(), e.tensor.data());
+  }
   std::map<std::string, std::string> meta = metadata;
   meta["format"] = "qloss-checkpoint-1";
   if (optimizer) {
@@ -49,14 +52,12 @@ std::map<std::string, std::string> load_checkpoint(const std::string& path, Modu
   std::vector<std::string> known;
   std::vector<std::pair<const Array*, Tensor>> tensors;
   std::vector<std::pair<const Array*, int64_t*>> counters;
-  for (auto& group : {model.named_parameters(), model.named_buffers()})
-    for (auto& [name, t] : group) {
-      tensors.push_back({&expect(f, path, name, "F32", t.shape()), t});
-      known.push_back(name);
-    }
-  for (auto& [name, c] : model.named_counters()) {
-    counters.push_back({&expect(f, path, name, "I64", Shape{}), c});
-    known.push_back(name);
+  for (const StateEntry& e : model.state_dict()) {
+    if (e.counter)
+      counters.push_back({&expect(f, path, e.name, "I64", Shape{}), e.counter});
+    else
+      tensors.push_back({&expect(f, path, e.name, "F32", e.tensor.shape()), e.tensor});
+    known.push_back(e.name);
   }
   for (auto& [name, a] : f.arrays) {
     const bool ours = std::find(known.begin(), known.end(), name) != known.end();

@@ -39,16 +39,21 @@ std::vector<std::pair<std::string, Tensor>> Module::named_buffers() const {
   return out;
 }
 
-std::vector<std::pair<std::string, int64_t*>> Module::named_counters() const {
-  std::vector<std::pair<std::string, int64_t*>> out;
-  collect("", out, &Module::counters_);
-  return out;
-}
-
 std::vector<std::pair<std::string, Module*>> Module::named_modules() const {
   std::vector<std::pair<std::string, Module*>> out{{"", const_cast<Module*>(this)}};
   for (const auto& [name, child] : children_)
     for (const auto& [sub, m] : child->named_modules()) out.push_back({sub.empty() ? name : name + "." + sub, m});
+  return out;
+}
+
+std::vector<StateEntry> Module::state_dict() const {
+  std::vector<StateEntry> out;
+  for (const auto& [prefix, m] : named_modules()) {
+    const std::string p = prefix.empty() ? "" : prefix + ".";
+    for (const auto& [name, t] : m->parameters_) out.push_back({p + name, t, nullptr});
+    for (const auto& [name, t] : m->buffers_) out.push_back({p + name, t, nullptr});
+    for (const auto& [name, c] : m->counters_) out.push_back({p + name, Tensor(), c});
+  }
   return out;
 }
 

@@ -15,6 +15,13 @@
 
 namespace qloss {
 
+// One entry of a state_dict: a float tensor (parameter or buffer) or an int64 counter.
+struct StateEntry {
+  std::string name;
+  Tensor tensor;             // defined for parameters and buffers
+  int64_t* counter = nullptr;  // set for counters
+};
+
 class Module {
  public:
   Module() = default;
@@ -25,8 +32,10 @@ class Module {
   // Full names, pre-order like PyTorch: own entries first, then each child's under "child.".
   std::vector<std::pair<std::string, Tensor>> named_parameters() const;
   std::vector<std::pair<std::string, Tensor>> named_buffers() const;
-  std::vector<std::pair<std::string, int64_t*>> named_counters() const;  // int64 state (num_batches_tracked)
   std::vector<std::pair<std::string, Module*>> named_modules() const;   // this module first, as ""
+  // Everything PyTorch's state_dict() holds, in its order: per module (pre-order) its parameters,
+  // then its buffers, then its counters (num_batches_tracked is BatchNorm's last buffer).
+  std::vector<StateEntry> state_dict() const;
   std::vector<Tensor> parameters() const;
   int64_t parameter_count() const;
 

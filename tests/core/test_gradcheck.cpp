@@ -36,6 +36,7 @@ static const std::vector<GradRow>& rows() {
       {"log", {{4, 5}}, {P}, [](V x) { return log(x[0]); }},
       {"sqrt", {{4, 5}}, {P}, [](V x) { return sqrt(x[0]); }},
       {"square", {{4, 5}}, {A}, [](V x) { return square(x[0]); }},
+      {"abs", {{4, 5}}, {Z}, [](V x) { return abs(x[0]); }},
       {"matmul", {{3, 4}, {4, 5}}, {A, A}, [](V x) { return matmul(x[0], x[1]); }},
       {"matmul_batched", {{2, 3, 4}, {2, 4, 5}}, {A, A}, [](V x) { return matmul(x[0], x[1]); }},
       {"matmul_shared_left", {{3, 4}, {2, 4, 5}}, {A, A}, [](V x) { return matmul(x[0], x[1]); }},

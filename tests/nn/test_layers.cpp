@@ -92,7 +92,10 @@ TEST_CASE("module: state names, counts and modes follow PyTorch") {
   for (auto& [n, t] : m.named_parameters()) names.push_back(n);
   CHECK(names == std::vector<std::string>{"conv1.weight", "conv1.bias", "bn1.weight", "bn1.bias", "fc.weight"});
   CHECK(m.named_buffers()[1].first == "bn1.running_var");
-  CHECK(m.named_counters()[0].first == "bn1.num_batches_tracked");
+  std::vector<std::string> state;
+  for (const StateEntry& e : m.state_dict()) state.push_back(e.name);
+  CHECK(state == std::vector<std::string>{"conv1.weight", "conv1.bias", "bn1.weight", "bn1.bias", "bn1.running_mean",
+                                          "bn1.running_var", "bn1.num_batches_tracked", "fc.weight"});
   CHECK(m.parameter_count() == 3 * 8 + 8 + 8 + 8 + 16);
   m.eval();
   CHECK_FALSE(m.bn1.is_training());

@@ -1,9 +1,10 @@
 // simplify_mesh.cpp: the driver of compare_meshlab.sh (built by that script, not by CMake).
 //
-// Usage: simplify_mesh IN TARGET OUT_INPUT.ply OUT_OURS.ply
-// Reads IN (obj/ply/off/stl), writes it back as PLY (MeshLab's OBJ import crashes headless),
-// resamples it to exactly TARGET vertices with resample_to_count() and writes the result.
-// Prints one line: "vertices faces euler_characteristic boundary_edges milliseconds".
+// Usage: simplify_mesh IN TARGET OUT_PREFIX
+// Reads IN (obj/ply/off/stl), writes it as OUT_PREFIX_in.ply and _in.obj (MeshLab's headless
+// OBJ import crashes; OpenMesh's PLY import rejects doubles), resamples it
+// to exactly TARGET vertices with resample_to_count() and writes OUT_PREFIX_ours.ply.
+// Prints one line: "vertices faces euler_characteristic boundary_edges output_vertices ms".
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -12,23 +13,26 @@
 #include "core/error.h"
 #include "geometry/read_mesh.h"
 #include "geometry/resample_to_count.h"
+#include "geometry/write_obj.h"
 #include "geometry/write_ply.h"
 
 int main(int argc, char** argv) {
-  if (argc != 5) {
-    std::fprintf(stderr, "usage: simplify_mesh IN TARGET OUT_INPUT.ply OUT_OURS.ply\n");
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: simplify_mesh IN TARGET OUT_PREFIX\n");
     return 2;
   }
   try {
+    const std::string prefix = argv[3];
     qloss::MatrixX3d V, Vs;
     qloss::MatrixX3i F, Fs;
     qloss::read_mesh(argv[1], V, F);
-    qloss::write_ply(argv[3], V, F);
+    qloss::write_ply(prefix + "_in.ply", V, F);
+    qloss::write_obj(prefix + "_in.obj", V, F);
     const auto start = std::chrono::steady_clock::now();
     qloss::resample_to_count(V, F, std::stoi(argv[2]), Vs, Fs);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    qloss::write_ply(argv[4], Vs, Fs);
+    qloss::write_ply(prefix + "_ours.ply", Vs, Fs);
     std::map<std::pair<int, int>, int> edges;
     for (Eigen::Index f = 0; f < F.rows(); ++f)
       for (int k = 0; k < 3; ++k) {
@@ -38,7 +42,8 @@ int main(int argc, char** argv) {
     int boundary = 0;
     for (const auto& [e, n] : edges) boundary += n == 1;
     const long euler = long(V.rows()) - long(edges.size()) + long(F.rows());
-    std::printf("%ld %ld %ld %d %.1f\n", long(V.rows()), long(F.rows()), euler, boundary, ms);
+    std::printf("%ld %ld %ld %d %ld %.1f\n", long(V.rows()), long(F.rows()), euler, boundary,
+                long(Vs.rows()), ms);
   } catch (const qloss::Error& e) {
     std::fprintf(stderr, "simplify_mesh: %s\n", e.what());
     return 1;

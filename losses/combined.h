@@ -1,0 +1,31 @@
+// combined.h: the weighted sum of the losses, as `--loss chamfer=1,quadric=1,surface=0,...`.
+//
+// Every term compares the reconstruction Y (B, M, 3) with the input mesh (LossTargets). The
+// quadric, surface, normal and L1 terms use, for each input vertex t, its matched reconstructed
+// point s_t = Y[x_to_y[t]], the Chamfer correspondence from input to output (as ../shared/bench/
+// dg_atlasnet.py). Terms with weight 0 are not computed. All use one Reduction.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "losses/targets.h"
+
+namespace qloss {
+
+struct LossWeights {
+  double chamfer = 1.0, quadric = 0.0, surface = 0.0, normal = 0.0, l1 = 0.0;
+};
+
+// "chamfer=1,quadric=0.5" -> weights (terms not named are 0); throws on unknown names or bad numbers.
+LossWeights parse_loss_weights(const std::string& spec);
+std::string format_loss_weights(const LossWeights& w);  // the inverse, every term named
+
+struct LossValues {
+  Tensor total;                                        // Σ weight · term (scalar, differentiable)
+  std::vector<std::pair<std::string, float>> terms;    // each computed term's unweighted value
+};
+
+LossValues combined_loss(const Tensor& Y, const LossTargets& targets, const LossWeights& weights, Reduction reduction);
+
+}  // namespace qloss

@@ -1,0 +1,26 @@
+// surface.h: the surface loss (point-to-triangle, Yu et al. 2018 as used in the quadric-loss code).
+//
+// For input vertex t with matched reconstructed point s_t:
+//   e_t = min over faces f incident to t of dist²(s_t, triangle f)   (triangles of the input mesh)
+//   PaperSum: loss = mean over b of Σ_t e_t; Mean: mean of e_t.
+// dist² to a triangle is the squared distance to its closest point c (geometry/point_triangle.h,
+// all Voronoi regions); its gradient is 2 (s_t − c) in every region, with the minimising face held
+// fixed (ties -> the lowest face in t's sorted list). Unlike the paper code, which pads every
+// vertex's face list to K_max = 271 with all-zero triangles (so the padding acts as a point at the
+// origin), only t's real faces are used.
+#pragma once
+#include "core/tensor.h"
+#include "losses/targets.h"
+
+namespace qloss {
+
+// S (B, N, 3) matched points; X (B, N, 3) input vertices (triangle corners, data); meshes: B
+// topologies over N vertices -> e (B, N). Gradients flow to S.
+Tensor surface_error(const Tensor& S, const Tensor& X, const std::vector<MeshTopology>& meshes);
+
+Tensor surface_loss(const Tensor& S, const Tensor& X, const std::vector<MeshTopology>& meshes, Reduction reduction);
+
+// Throws unless there are B topologies, each over N vertices with valid indices; `what` names the loss.
+void check_topology(const std::vector<MeshTopology>& meshes, int64_t B, int64_t N, const char* what);
+
+}  // namespace qloss

@@ -1,0 +1,40 @@
+// targets.cpp: mesh topology as flat arrays, reductions and shape checks shared by the losses.
+#include "losses/targets.h"
+
+#include "core/error.h"
+#include "core/ops.h"
+#include "geometry/adjacency.h"
+
+namespace qloss {
+
+// Lists of lists -> (start offsets, flat values).
+static void to_csr(const std::vector<std::vector<int>>& lists, std::vector<int32_t>& start,
+                   std::vector<int32_t>& values) {
+  start.assign(1, 0);
+  values.clear();
+  for (const auto& l : lists) {
+    values.insert(values.end(), l.begin(), l.end());
+    start.push_back(int32_t(values.size()));
+  }
+}
+
+MeshTopology mesh_topology(const MatrixX3i& F, int64_t vertex_count) {
+  MeshTopology m;
+  m.faces.assign(F.data(), F.data() + F.size());
+  to_csr(vertex_faces(F, vertex_count), m.face_start, m.face_ids);
+  to_csr(vertex_adjacency(F, vertex_count), m.ring_start, m.ring);
+  return m;
+}
+
+Tensor reduce_points(const Tensor& errors, Reduction r) {
+  return r == Reduction::Mean ? mean(errors) : mul_scalar(sum(errors), 1.0f / float(errors.size(0)));
+}
+
+void check_point_tensor(const Tensor& t, int64_t B, int64_t N, int64_t C, const char* what) {
+  QLOSS_CHECK(t.defined(), what, " is missing");
+  QLOSS_CHECK(t.rank() == 3 && (B < 0 || t.size(0) == B) && t.size(1) == N && t.size(2) == C, what, " has shape ",
+              t.shape().str(), ", expected [", B < 0 ? std::string("B") : std::to_string(B), ", ", N, ", ", C, "]");
+  QLOSS_CHECK(t.size(0) > 0 && N > 0, what, " is empty (shape ", t.shape().str(), ")");
+}
+
+}  // namespace qloss
