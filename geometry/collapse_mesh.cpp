@@ -5,9 +5,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <tuple>
 
 #include "core/error.h"
+#include "geometry/adjacency.h"
+#include "geometry/remove_unreferenced.h"
 
 namespace qloss {
 
@@ -48,14 +49,13 @@ void collapse_mesh(const MatrixX3d& V, const MatrixX3i& F, CollapseMesh& M) {
   const int nv = static_cast<int>(V.rows());
   const int nf = static_cast<int>(F.rows());
   QLOSS_CHECK(V.allFinite(), "collapse_mesh: V has a non-finite coordinate");
+  M.VF = vertex_faces(F, nv);  // checks the indices
   // Every edge as (min, max) with its face, sorted so that equal edges are adjacent.
   std::vector<std::array<int, 3>> edges;
   edges.reserve(3 * static_cast<size_t>(nf));
   for (int f = 0; f < nf; ++f) {
     for (int k = 0; k < 3; ++k) {
       const int a = F(f, k), b = F(f, (k + 1) % 3);
-      QLOSS_CHECK(a >= 0 && a < nv, "collapse_mesh: face ", f, " has vertex index ", a,
-                  ", expected 0 to ", nv - 1);
       QLOSS_CHECK(a != b, "collapse_mesh: face ", f, " repeats vertex ", a);
       edges.push_back({std::min(a, b), std::max(a, b), f});
     }
@@ -63,19 +63,16 @@ void collapse_mesh(const MatrixX3d& V, const MatrixX3i& F, CollapseMesh& M) {
   std::sort(edges.begin(), edges.end());
   M.V = V;
   M.F = F;
-  M.VF.assign(nv, {});
   M.face_alive.assign(nf, 1);
   M.vertex_alive.assign(nv, 0);
   M.boundary.assign(nv, 0);
+  M.frozen.assign(nv, 0);
   M.stamp.assign(nv, 0);
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) M.VF[F(f, k)].push_back(f);
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
     while (j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]) ++j;
-    QLOSS_CHECK(j - i <= 2, "collapse_mesh: edge (", edges[i][0], ", ", edges[i][1], ") is in ",
-                j - i, " faces, expected at most 2 (clean non-manifold edges first)");
     if (j - i == 1) M.boundary[edges[i][0]] = M.boundary[edges[i][1]] = 1;
+    if (j - i > 2) M.frozen[edges[i][0]] = M.frozen[edges[i][1]] = 1;
     i = j;
   }
   M.live_vertices = 0;
@@ -97,6 +94,7 @@ std::vector<int> vertex_neighbors(const CollapseMesh& M, int u) {
 }
 
 bool link_condition(const CollapseMesh& M, int u, int v) {
+  if (M.frozen[u] || M.frozen[v]) return false;
   std::vector<int> opposite;  // third corners of the faces of edge (u, v)
   for (int f : M.VF[u])
     if (face_has(M, f, v)) opposite.push_back(third_corner(M, f, u, v));
@@ -117,37 +115,30 @@ bool link_condition(const CollapseMesh& M, int u, int v) {
            has_face(M, v, opposite[0], opposite[1]));
 }
 
-void collapse_quality(const CollapseMesh& M, int u, int v, const std::vector<Eigen::Vector3d>& P,
-                      double min_cos, std::vector<double>& quality) {
+double collapse_quality(const CollapseMesh& M, int u, int v, const Eigen::Vector3d& p,
+                        double min_cos) {
   constexpr double kDegenerate = 1e-12;  // a quality below this has no usable normal
-  quality.assign(P.size(), 1.0);
+  double worst = 1.0;
   for (int w : {u, v}) {
     for (int f : M.VF[w]) {
       if (face_has(M, f, u) && face_has(M, f, v)) continue;  // dies with the edge
       std::array<Eigen::Vector3d, 3> c;
-      int moving = 0;  // the corner of f that moves
-      for (int k = 0; k < 3; ++k) {
-        c[k] = M.V.row(M.F(f, k)).transpose();
-        if (M.F(f, k) == w) moving = k;
-      }
+      for (int k = 0; k < 3; ++k) c[k] = M.V.row(M.F(f, k)).transpose();
       Eigen::Vector3d n_old, n_new;
       const double q_old = triangle_quality(c[0], c[1], c[2], n_old);
-      const double old_norm = n_old.norm();
-      for (size_t i = 0; i < P.size(); ++i) {
-        if (quality[i] < 0.0) continue;
-        c[moving] = P[i];
-        const double q_new = triangle_quality(c[0], c[1], c[2], n_new);
-        if (!(q_new > kDegenerate)) {
-          if (q_old > kDegenerate) quality[i] = -1.0;  // becomes degenerate
-          continue;  // (one that was degenerate already may stay so)
-        }
-        if (q_old > kDegenerate && n_old.dot(n_new) < min_cos * old_norm * n_new.norm())
-          quality[i] = -1.0;  // turns too far
-        else
-          quality[i] = std::min(quality[i], q_new);
+      for (int k = 0; k < 3; ++k)
+        if (M.F(f, k) == w) c[k] = p;
+      const double q_new = triangle_quality(c[0], c[1], c[2], n_new);
+      if (!(q_new > kDegenerate)) {
+        if (q_old > kDegenerate) return -1.0;  // becomes degenerate
+        continue;                              // was degenerate already: may stay so
       }
+      if (q_old > kDegenerate && n_old.dot(n_new) < min_cos * n_old.norm() * n_new.norm())
+        return -1.0;  // turns too far
+      worst = std::min(worst, q_new);
     }
   }
+  return worst;
 }
 
 void collapse_edge(int u, int v, const Eigen::Vector3d& p, CollapseMesh& M) {
@@ -178,21 +169,11 @@ void collapse_edge(int u, int v, const Eigen::Vector3d& p, CollapseMesh& M) {
 }
 
 void live_mesh(const CollapseMesh& M, MatrixX3d& Vout, MatrixX3i& Fout) {
-  std::vector<int> index(M.V.rows(), -1);
-  int nv = 0;
-  for (int v = 0; v < static_cast<int>(M.V.rows()); ++v)
-    if (M.vertex_alive[v]) index[v] = nv++;
-  Vout.resize(nv, 3);
-  for (int v = 0; v < static_cast<int>(M.V.rows()); ++v)
-    if (index[v] >= 0) Vout.row(index[v]) = M.V.row(v);
-  const int nf = static_cast<int>(std::count(M.face_alive.begin(), M.face_alive.end(), 1));
-  Fout.resize(nf, 3);
-  int row = 0;
-  for (int f = 0; f < static_cast<int>(M.F.rows()); ++f) {
-    if (!M.face_alive[f]) continue;
-    for (int k = 0; k < 3; ++k) Fout(row, k) = index[M.F(f, k)];
-    ++row;
-  }
+  MatrixX3i live(std::count(M.face_alive.begin(), M.face_alive.end(), 1), 3);
+  for (int f = 0, row = 0; f < static_cast<int>(M.F.rows()); ++f)
+    if (M.face_alive[f]) live.row(row++) = M.F.row(f);
+  Eigen::VectorXi J;  // the vertices a live face uses are exactly the live vertices
+  remove_unreferenced(M.V, live, Vout, Fout, J);
 }
 
 }  // namespace qloss

@@ -17,19 +17,21 @@
 namespace qloss {
 
 struct CollapseMesh {
-  MatrixX3d V;                         // #V by 3 current positions
-  MatrixX3i F;                         // #F by 3 current corners (v renamed to u on a collapse)
-  std::vector<std::vector<int>> VF;    // #V lists of live incident faces, in increasing order
-  std::vector<uint8_t> face_alive;     // #F
-  std::vector<uint8_t> vertex_alive;   // #V: referenced by a live face
-  std::vector<uint8_t> boundary;       // #V: on a boundary edge (an edge of one face)
-  std::vector<uint32_t> stamp;         // #V: bumped whenever a vertex moves or absorbs another
+  MatrixX3d V;                        // #V by 3 current positions
+  MatrixX3i F;                        // #F by 3 current corners (v renamed to u on a collapse)
+  std::vector<std::vector<int>> VF;   // #V lists of live incident faces, in increasing order
+  std::vector<uint8_t> face_alive;    // #F
+  std::vector<uint8_t> vertex_alive;  // #V: referenced by a live face
+  std::vector<uint8_t> boundary;      // #V: on a boundary edge (an edge of one face)
+  std::vector<uint8_t> frozen;        // #V: on a non-manifold edge (3 or more faces): kept as is
+  std::vector<uint32_t> stamp;        // #V: bumped whenever a vertex moves or absorbs another
   int live_vertices = 0;
 };
 
 // Inputs:
 //   V  #V by 3 vertex positions
-//   F  #F by 3 triangles; every edge in at most 2 faces, no face repeating a vertex (throws)
+//   F  #F by 3 triangles, no face repeating a vertex (throws); the ends of an edge in 3 or more
+//      faces are frozen
 // Outputs:
 //   M  the collapse mesh; unreferenced vertices of V are not alive
 void collapse_mesh(const MatrixX3d& V, const MatrixX3i& F, CollapseMesh& M);
@@ -40,6 +42,7 @@ std::vector<int> vertex_neighbors(const CollapseMesh& M, int u);
 // Whether collapsing the edge (u, v) keeps the mesh a 2-manifold with the same topology:
 // the common neighbours of u and v are exactly the opposite corners of the edge's faces, no
 // face (u, a, b) has a twin (v, a, b), and an interior edge does not join two boundary vertices.
+// False when u or v is frozen (the condition is for 2-manifolds).
 bool link_condition(const CollapseMesh& M, int u, int v);
 
 // The shape quality 4√3·area / Σ edge² of triangle (a, b, c): 1 when equilateral, 0 when
@@ -47,14 +50,11 @@ bool link_condition(const CollapseMesh& M, int u, int v);
 double triangle_quality(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                         const Eigen::Vector3d& c, Eigen::Vector3d& n);
 
-// For each placement P[i] of the merged vertex: the smallest triangle_quality of the surviving
-// faces around u and v once both move to P[i], or -1 when that move would turn a face normal by
-// more than acos(min_cos) or make a face degenerate (a face that was degenerate already may stay
-// so, and is not counted).
-//   P        #P candidate positions
-//   quality  #P outputs
-void collapse_quality(const CollapseMesh& M, int u, int v, const std::vector<Eigen::Vector3d>& P,
-                      double min_cos, std::vector<double>& quality);
+// The smallest triangle_quality of the surviving faces around u and v once both move to p, or
+// -1 when the move would turn a face normal by more than acos(min_cos) or make a face
+// degenerate (a face that was degenerate already may stay so, and is not counted).
+double collapse_quality(const CollapseMesh& M, int u, int v, const Eigen::Vector3d& p,
+                        double min_cos);
 
 // Collapses the edge (u, v) into u placed at p: v dies, the faces of the edge die, u's stamp
 // is bumped. The caller has checked link_condition and collapse_quality.

@@ -112,8 +112,8 @@ PartRecipe parse_part_recipe(const std::string& line) {
   }
   QLOSS_CHECK(has_kind && has_seed, "part recipe: expected at least kind= and seed= in '", line, "'");
   const std::vector<std::string>& kinds = part_kinds();
-  QLOSS_CHECK(std::find(kinds.begin(), kinds.end(), recipe.kind) != kinds.end(), "part recipe: unknown kind '",
-              recipe.kind, "' in '", line, "'");
+  QLOSS_CHECK(std::find(kinds.begin(), kinds.end(), recipe.kind) != kinds.end(),
+              "part recipe: unknown kind '", recipe.kind, "' in '", line, "'");
   return recipe;
 }
 

@@ -21,7 +21,7 @@ namespace qloss {
 struct PartRecipe {
   std::string kind;     // one of part_kinds()
   uint64_t seed = 0;    // all dimensions are drawn from Rng(seed, 0)
-  int vertices = 8000;  // about how many vertices the mesh gets (within roughly ±30%)
+  int vertices = 8000;  // about how many vertices the mesh gets (-10% to +60%, see parts_solids.h)
 };
 
 // The kinds make_part knows, in the order default_part_recipes cycles through them.

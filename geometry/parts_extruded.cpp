@@ -66,7 +66,8 @@ void plate_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
       if (rng.uniform() < 0.85f) centers.emplace_back(-w / 2 + px * (i + 0.5), -d / 2 + py * (j + 0.5));
   if (centers.empty()) centers.emplace_back(-w / 2 + px / 2, -d / 2 + py / 2);
   const LoopsAt loops = [=](double spacing) {
-    std::vector<Polyline2> l = {rounded_polygon_loop(rectangle({0, 0}, w / 2, d / 2, 0), {corner, corner, corner, corner}, spacing)};
+    std::vector<Polyline2> l = {
+        rounded_polygon_loop(rectangle({0, 0}, w / 2, d / 2, 0), {corner, corner, corner, corner}, spacing)};
     for (const Vec2& c : centers)
       l.push_back(square ? reversed(rounded_polygon_loop(rectangle(c, hole, hole, diamond ? M_PI / 4 : 0),
                                                          std::vector<double>(4, hole_round), spacing))
@@ -78,7 +79,8 @@ void plate_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
 
 void l_bracket_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
   // Legs along +x (length a, width w1) and +y (length b, width w2) from the outer corner (0, 0).
-  const double a = draw(rng, 1.4, 2.6), b = draw(rng, 1.2, 2.4), w1 = draw(rng, 0.35, 0.6), w2 = draw(rng, 0.35, 0.6);
+  const double a = draw(rng, 1.4, 2.6), b = draw(rng, 1.2, 2.4), w1 = draw(rng, 0.35, 0.6),
+               w2 = draw(rng, 0.35, 0.6);
   const double thickness = draw(rng, 0.08, 0.22), narrow = std::min(w1, w2);
   const double fillet = draw(rng, 0.1, 0.8) * narrow, outer = fillet_or_sharp(rng, narrow, 0.9);
   const double ends = leg_ends(rng);
@@ -101,17 +103,21 @@ void l_bracket_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
 
 void t_bracket_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
   // A bar along x (length w, width h) with a stem of width s and length len up its middle.
-  const double w = draw(rng, 2.0, 3.2), h = draw(rng, 0.35, 0.6), s = draw(rng, 0.35, 0.6), len = draw(rng, 1.0, 2.2);
+  const double w = draw(rng, 2.0, 3.2), h = draw(rng, 0.35, 0.6), s = draw(rng, 0.35, 0.6),
+               len = draw(rng, 1.0, 2.2);
   const double thickness = draw(rng, 0.08, 0.22), narrow = std::min(h, s);
   const double fillet = draw(rng, 0.1, 0.6) * narrow, ends = leg_ends(rng);
   const double r = draw(rng, 0.2, 0.3) * narrow;
-  const int nbar = std::max(1, holes_fitting(w, r, pick(rng, 2, 4))), nstem = holes_fitting(len, r, pick(rng, 0, 2));
+  const int nbar = std::max(1, holes_fitting(w, r, pick(rng, 2, 4))),
+            nstem = holes_fitting(len, r, pick(rng, 0, 2));
   std::vector<Vec2> centers = along({-w / 2, h / 2}, {w / 2, h / 2}, nbar);
   for (const Vec2& c : along({0, h}, {0, h + len}, nstem)) centers.push_back(c);
   const LoopsAt loops = [=](double spacing) {
-    const Polyline2 corners = {{-w / 2, 0}, {w / 2, 0}, {w / 2, h}, {s / 2, h}, {s / 2, h + len}, {-s / 2, h + len}, {-s / 2, h}, {-w / 2, h}};
+    const Polyline2 corners = {{-w / 2, 0},      {w / 2, 0},        {w / 2, h},  {s / 2, h},
+                               {s / 2, h + len}, {-s / 2, h + len}, {-s / 2, h}, {-w / 2, h}};
     const double eb = ends * h / 2, es = ends * s / 2;
-    std::vector<Polyline2> l = {rounded_polygon_loop(corners, {eb, eb, eb, fillet, es, es, fillet, eb}, spacing)};
+    std::vector<Polyline2> l = {
+        rounded_polygon_loop(corners, {eb, eb, eb, fillet, es, es, fillet, eb}, spacing)};
     for (const Vec2& c : centers) l.push_back(round_hole(c, r, spacing));
     return l;
   };
@@ -132,7 +138,8 @@ void slotted_bar_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
       hole_radius[k] = draw(rng, 0.2, 0.3) * w;
   }
   const LoopsAt loops = [=](double spacing) {
-    std::vector<Polyline2> l = {rounded_polygon_loop(rectangle({0, 0}, len / 2, w / 2, 0), {end, end, end, end}, spacing)};
+    std::vector<Polyline2> l = {
+        rounded_polygon_loop(rectangle({0, 0}, len / 2, w / 2, 0), {end, end, end, end}, spacing)};
     for (int k = 0; k < n; ++k) {
       const Vec2 c(-len / 2 + cell * (k + 0.5), 0);
       const double cap = slot_width / 2;
@@ -147,7 +154,8 @@ void slotted_bar_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
 
 void hex_nut_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
   const double flats = draw(rng, 1.0, 1.6), thickness = draw(rng, 0.35, 0.9) * flats;
-  const double bore = draw(rng, 0.25, 0.36) * flats, corner = fillet_or_sharp(rng, flats / std::sqrt(3.0), 0.15);
+  const double bore = draw(rng, 0.25, 0.36) * flats,
+               corner = fillet_or_sharp(rng, flats / std::sqrt(3.0), 0.15);
   const LoopsAt loops = [=](double spacing) {
     Polyline2 hexagon;
     for (int k = 0; k < 6; ++k)
@@ -164,7 +172,8 @@ void spur_gear_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
   // proportions), trapezoidal teeth with rounded corners.
   const int teeth = pick(rng, 10, 28);
   const double module = 2.0 / teeth, tip = 1 + module, root = 1 - 1.25 * module;
-  const double tip_half = draw(rng, 0.25, 0.35) * M_PI / teeth, root_half = draw(rng, 0.5, 0.6) * M_PI / teeth;
+  const double tip_half = draw(rng, 0.25, 0.35) * M_PI / teeth,
+               root_half = draw(rng, 0.5, 0.6) * M_PI / teeth;
   const double thickness = draw(rng, 0.15, 0.5), bore = draw(rng, 0.15, 0.35);
   // Lightening holes in the web between the bore and the roots, when there is room.
   const int windows = rng.below(2) && 0.85 * root - bore > 0.3 ? pick(rng, 4, 6) : 0;
@@ -175,13 +184,15 @@ void spur_gear_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
     std::vector<double> radii;
     for (int k = 0; k < teeth; ++k) {
       const double mid = 2 * M_PI * k / teeth;
-      for (const auto& [r, angle, rounding] : {std::tuple{root, mid - root_half, 0.25}, std::tuple{tip, mid - tip_half, 0.15},
-                                            std::tuple{tip, mid + tip_half, 0.15}, std::tuple{root, mid + root_half, 0.25}}) {
+      for (const auto& [r, angle, rounding] :
+           {std::tuple{root, mid - root_half, 0.25}, std::tuple{tip, mid - tip_half, 0.15},
+            std::tuple{tip, mid + tip_half, 0.15}, std::tuple{root, mid + root_half, 0.25}}) {
         corners.emplace_back(r * std::cos(angle), r * std::sin(angle));
         radii.push_back(rounding * module);
       }
     }
-    std::vector<Polyline2> l = {rounded_polygon_loop(corners, radii, spacing), round_hole({0, 0}, bore, spacing)};
+    std::vector<Polyline2> l = {rounded_polygon_loop(corners, radii, spacing),
+                                round_hole({0, 0}, bore, spacing)};
     for (int k = 0; k < windows; ++k) {
       const double angle = 2 * M_PI * (k + 0.5) / windows;
       l.push_back(round_hole({ring * std::cos(angle), ring * std::sin(angle)}, window, spacing));

@@ -1,7 +1,7 @@
 // parts_kinds.h: one generator per part kind, behind make_part (parts.h).
 //
-// Each draws its dimensions from `rng` first (always the same draws in the same order, so a
-// seed fixes the part), then builds the solid with about `vertices` vertices. Sizes are in
+// Each draws its dimensions from `rng` first (which draws it makes depends only on earlier
+// draws, so a seed fixes the part), then builds the solid with about `vertices` vertices. Sizes are in
 // arbitrary units, about 1 to 4 across; the dataset pipeline normalises them anyway.
 #pragma once
 #include "core/rng.h"

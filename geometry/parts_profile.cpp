@@ -22,13 +22,15 @@ Eigen::Vector2d polar(const Eigen::Vector2d& center, double radius, double angle
   return center + radius * Eigen::Vector2d(std::cos(angle), std::sin(angle));
 }
 
-}  // namespace
-
+// Appends the arc around `center` from angle a0 to a1 (radians; a1 < a0 runs clockwise), both
+// end points included.
 void append_arc(const Eigen::Vector2d& center, double radius, double a0, double a1, double spacing,
                 Polyline2& line) {
   const int n = arc_segments(radius, a1 - a0, spacing);
   for (int i = 0; i <= n; ++i) line.push_back(polar(center, radius, a0 + (a1 - a0) * i / n));
 }
+
+}  // namespace
 
 Polyline2 circle_loop(const Eigen::Vector2d& center, double radius, double spacing) {
   const int n = arc_segments(radius, 2.0 * M_PI, spacing);
@@ -39,8 +41,10 @@ Polyline2 circle_loop(const Eigen::Vector2d& center, double radius, double spaci
 
 Polyline2 rounded_polygon_loop(const Polyline2& corners, const std::vector<double>& radii, double spacing) {
   const size_t n = corners.size();
-  QLOSS_CHECK(n >= 3 && radii.size() == n, "rounded_polygon_loop: expected at least 3 corners and one radius "
-              "each, found ", n, " corners and ", radii.size(), " radii");
+  QLOSS_CHECK(n >= 3 && radii.size() == n,
+              "rounded_polygon_loop: expected at least 3 corners and one radius "
+              "each, found ",
+              n, " corners and ", radii.size(), " radii");
   // tangent[i]: how far corner i's arc starts before and ends after the corner along its edges.
   std::vector<double> tangent(n), turn(n);
   for (size_t i = 0; i < n; ++i) {
@@ -56,7 +60,8 @@ Polyline2 rounded_polygon_loop(const Polyline2& corners, const std::vector<doubl
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d &p = corners[i], &next = corners[(i + 1) % n];
     QLOSS_CHECK(tangent[i] + tangent[(i + 1) % n] <= (next - p).norm() * (1 + 1e-12),
-                "rounded_polygon_loop: the arcs at corners ", i, " and ", (i + 1) % n, " overlap on their edge");
+                "rounded_polygon_loop: the arcs at corners ", i, " and ", (i + 1) % n,
+                " overlap on their edge");
     if (radii[i] == 0) {
       push(p);
       continue;
@@ -64,7 +69,8 @@ Polyline2 rounded_polygon_loop(const Polyline2& corners, const std::vector<doubl
     const Eigen::Vector2d d0 = (p - corners[(i + n - 1) % n]).normalized();
     const Eigen::Vector2d start = p - tangent[i] * d0;
     // The center is on the inside of the turn: left of the incoming edge for a left turn.
-    const Eigen::Vector2d center = start + (turn[i] > 0 ? radii[i] : -radii[i]) * Eigen::Vector2d(-d0.y(), d0.x());
+    const Eigen::Vector2d center =
+        start + (turn[i] > 0 ? radii[i] : -radii[i]) * Eigen::Vector2d(-d0.y(), d0.x());
     const double a0 = std::atan2(start.y() - center.y(), start.x() - center.x());
     Polyline2 arc;
     append_arc(center, radii[i], a0, a0 + turn[i], spacing, arc);

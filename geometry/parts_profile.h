@@ -12,11 +12,6 @@ namespace qloss {
 
 using Polyline2 = std::vector<Eigen::Vector2d>;  // #L points in the plane
 
-// Appends the arc around `center` from angle a0 to a1 (radians; a1 < a0 runs clockwise), both
-// end points included.
-void append_arc(const Eigen::Vector2d& center, double radius, double a0, double a1, double spacing,
-                Polyline2& line);
-
 // Counter-clockwise circle.
 Polyline2 circle_loop(const Eigen::Vector2d& center, double radius, double spacing);
 

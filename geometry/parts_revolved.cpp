@@ -4,6 +4,8 @@
 //
 // Fillet radii are drawn as fractions of the shorter edge at their corner (at most 0.45 of it,
 // or less where the corner turns by more than 90 degrees), so neighbouring arcs never overlap.
+// Bores and the outer corners of shoulders stay sharp, as turned parts usually have them: every
+// part keeps at least one sharp crease around the axis.
 #include <algorithm>
 #include <cmath>
 
@@ -20,18 +22,17 @@ ProfileAt rounded_profile(const Polyline2& corners, const std::vector<double>& r
   return [=](double spacing) { return rounded_polygon_loop(corners, radii, spacing); };
 }
 
-
 }  // namespace
 
 void flange_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
   // A disc of radius R and thickness t with a hub of radius rh up to height H, bored through.
-  const double bore = draw(rng, 0.15, 0.35), hub = bore + draw(rng, 0.15, 0.3), R = hub + draw(rng, 0.35, 0.8);
+  const double bore = draw(rng, 0.15, 0.35), hub = bore + draw(rng, 0.15, 0.3),
+               R = hub + draw(rng, 0.35, 0.8);
   const double t = draw(rng, 0.1, 0.25), H = t + draw(rng, 0.2, 0.7);
   const double edge = fillet_or_sharp(rng, t, 0.45), root = draw(rng, 0.2, 0.45) * std::min(R - hub, H - t);
   const double top = fillet_or_sharp(rng, std::min(hub - bore, H - t), 0.45);
-  const double inner = fillet_or_sharp(rng, hub - bore, 0.4);
   revolve_profile(rounded_profile({{bore, 0}, {R, 0}, {R, t}, {hub, t}, {hub, H}, {bore, H}},
-                                  {inner, edge, edge, root, top, inner}),
+                                  {0, edge, edge, root, top, 0}),
                   true, vertices, V, F);
 }
 
@@ -40,8 +41,9 @@ void washer_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
   const double inner = draw(rng, 0.3, 0.65), t = draw(rng, 0.05, 0.2);
   const double cone = rng.below(3) == 0 ? draw(rng, 0.05, 0.25) : 0.0;
   const double rounding = fillet_or_sharp(rng, t, 0.25);
-  revolve_profile(rounded_profile({{inner, cone}, {1, 0}, {1, t}, {inner, cone + t}}, std::vector<double>(4, rounding)),
-                  true, vertices, V, F);
+  revolve_profile(
+      rounded_profile({{inner, cone}, {1, 0}, {1, t}, {inner, cone + t}}, {0, rounding, rounding, 0}), true,
+      vertices, V, F);
 }
 
 void stepped_shaft_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
@@ -60,12 +62,15 @@ void stepped_shaft_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
   auto length = [&](int i) { return z[i + 1] - z[i]; };
   corners.emplace_back(r[0], 0);
   radii.push_back(fillet_or_sharp(rng, std::min(r[0], length(0)), 0.3));
+  // At each shoulder the outer (convex) corner stays sharp, the inner one may have a fillet.
   for (int i = 0; i + 1 < steps; ++i) {
-    const double shorter = std::min({std::abs(r[i + 1] - r[i]), length(i), length(i + 1)});
+    const double fillet =
+        fillet_or_sharp(rng, std::min({std::abs(r[i + 1] - r[i]), length(i), length(i + 1)}), 0.45);
+    const bool down = r[i + 1] < r[i];
     corners.emplace_back(r[i], z[i + 1]);
     corners.emplace_back(r[i + 1], z[i + 1]);
-    radii.push_back(fillet_or_sharp(rng, shorter, 0.45));
-    radii.push_back(fillet_or_sharp(rng, shorter, 0.45));
+    radii.push_back(down ? 0 : fillet);
+    radii.push_back(down ? fillet : 0);
   }
   corners.emplace_back(r[steps - 1], z[steps]);
   radii.push_back(fillet_or_sharp(rng, std::min(r[steps - 1], length(steps - 1)), 0.3));
@@ -77,9 +82,10 @@ void stepped_shaft_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
 void bushing_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
   // A sleeve (bore rb, outside ro, length L), three times in four with a collar at z = 0.
   const double bore = draw(rng, 0.2, 0.5), outside = bore + draw(rng, 0.08, 0.25), L = draw(rng, 0.6, 2.0);
-  const double wall = outside - bore, rim = fillet_or_sharp(rng, wall, 0.4);
+  const double wall = outside - bore;
   if (rng.below(4) == 0) {
-    revolve_profile(rounded_profile({{bore, 0}, {outside, 0}, {outside, L}, {bore, L}}, std::vector<double>(4, rim)),
+    const double rim = fillet_or_sharp(rng, wall, 0.4);
+    revolve_profile(rounded_profile({{bore, 0}, {outside, 0}, {outside, L}, {bore, L}}, {0, rim, rim, 0}),
                     true, vertices, V, F);
     return;
   }
@@ -87,9 +93,10 @@ void bushing_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
   const double edge = fillet_or_sharp(rng, std::min(tc, collar - outside), 0.4);
   const double root = draw(rng, 0.1, 0.45) * std::min(collar - outside, L - tc);
   const double top = fillet_or_sharp(rng, std::min(wall, L - tc), 0.4);
-  revolve_profile(rounded_profile({{bore, 0}, {collar, 0}, {collar, tc}, {outside, tc}, {outside, L}, {bore, L}},
-                                  {rim, edge, edge, root, top, rim}),
-                  true, vertices, V, F);
+  revolve_profile(
+      rounded_profile({{bore, 0}, {collar, 0}, {collar, tc}, {outside, tc}, {outside, L}, {bore, L}},
+                      {0, edge, edge, root, top, 0}),
+      true, vertices, V, F);
 }
 
 void pulley_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
@@ -103,7 +110,8 @@ void pulley_part(Rng& rng, int vertices, MatrixX3d& V, MatrixX3i& F) {
   std::vector<double> radii = {lip, lip, bottom, lip, lip};
   const double hub = bore + draw(rng, 0.1, 0.2), rim = 1 - d - draw(rng, 0.08, 0.15);
   if (rng.below(2) && rim - hub > 0.2) {
-    const double recess = draw(rng, 0.2, 0.35) * w, fillet = draw(rng, 0.1, 0.4) * std::min(recess, rim - hub);
+    const double recess = draw(rng, 0.2, 0.35) * w,
+                 fillet = draw(rng, 0.1, 0.4) * std::min(recess, rim - hub);
     corners.insert(corners.end(), {{rim, w}, {rim, w - recess}, {hub, w - recess}, {hub, w}});
     radii.insert(radii.end(), {0, fillet, fillet, 0});
     corners.insert(corners.end(), {{bore, w}, {bore, 0}, {hub, 0}, {hub, recess}, {rim, recess}, {rim, 0}});

@@ -57,15 +57,17 @@ void add_disc(const std::vector<int>& ring, double z, double spacing, bool down,
   MatrixX3i T;
   triangulate_profile({loop}, spacing, P, T);
   std::vector<int> id(ring);
-  for (Eigen::Index i = Eigen::Index(ring.size()); i < P.rows(); ++i) id.push_back(soup.add(P(i, 0), P(i, 1), z));
+  for (Eigen::Index i = Eigen::Index(ring.size()); i < P.rows(); ++i)
+    id.push_back(soup.add(P(i, 0), P(i, 1), z));
   for (Eigen::Index t = 0; t < T.rows(); ++t) soup.face(id[T(t, 0)], id[T(t, 1)], id[T(t, 2)], down);
 }
 
 }  // namespace
 
 void extrude_loops(const LoopsAt& loops_at, double height, int vertices, MatrixX3d& V, MatrixX3i& F) {
-  QLOSS_CHECK(height > 0 && vertices > 0, "extrude_loops: expected a positive height and vertex count, found ",
-              height, " and ", vertices);
+  QLOSS_CHECK(height > 0 && vertices > 0,
+              "extrude_loops: expected a positive height and vertex count, found ", height, " and ",
+              vertices);
   double area = 0, perimeter = 0;
   for (const Polyline2& loop : loops_at(kCoarse)) area += loop_area(loop), perimeter += loop_length(loop);
   const double spacing = std::sqrt((2 * kCapDensity * area + perimeter * height) / vertices);
@@ -181,7 +183,8 @@ void rounded_box(const Eigen::Vector3d& half, double radius, int fillet_steps, i
     }
     return all - interior;
   };
-  double spacing = std::sqrt(8 * (half.x() * half.y() + half.y() * half.z() + half.z() * half.x()) / vertices);
+  double spacing =
+      std::sqrt(8 * (half.x() * half.y() + half.y() * half.z() + half.z() * half.x()) / vertices);
   for (int pass = 0; pass < 2; ++pass) spacing *= std::sqrt(surface_points(spacing) / vertices);
   // Lattice coordinates along one axis of half size e: an even grid over the flat part and, at
   // each end, the fillet band, placed at e - radius + radius tan(theta_k) so that the ball's
@@ -189,9 +192,11 @@ void rounded_box(const Eigen::Vector3d& half, double radius, int fillet_steps, i
   auto axis = [&](double e) {
     const int flat = flat_steps(e, spacing);
     std::vector<double> c;
-    for (int k = fillet_steps; k >= 1; --k) c.push_back(-(e - radius + radius * std::tan(k * M_PI / (4 * fillet_steps))));
+    for (int k = fillet_steps; k >= 1; --k)
+      c.push_back(-(e - radius + radius * std::tan(k * M_PI / (4 * fillet_steps))));
     for (int i = 0; i <= flat; ++i) c.push_back(-(e - radius) + 2 * (e - radius) * i / flat);
-    for (int k = 1; k <= fillet_steps; ++k) c.push_back(e - radius + radius * std::tan(k * M_PI / (4 * fillet_steps)));
+    for (int k = 1; k <= fillet_steps; ++k)
+      c.push_back(e - radius + radius * std::tan(k * M_PI / (4 * fillet_steps)));
     return c;
   };
   const std::vector<double> c[3] = {axis(half.x()), axis(half.y()), axis(half.z())};

@@ -4,7 +4,8 @@
 // bushings) and the rounded box. Each makes a closed, manifold, outward-oriented mesh with no
 // repeated vertices, finely and evenly tessellated: flat faces carry interior vertices, so a
 // simplifier has real work to do. The tessellation spacing is chosen so that the mesh has about
-// `vertices` vertices (within roughly ±30%).
+// `vertices` vertices (from about -10% to +60%; many small fillet arcs push a part up). Each
+// writes V (#V by 3) and F (#F by 3).
 #pragma once
 #include <Eigen/Core>
 #include <functional>
@@ -17,12 +18,12 @@ namespace qloss {
 
 // The loops of an extrusion, or the (r, z) profile of a revolved part, sampled for a given
 // spacing (arcs get finer as spacing shrinks; infinity gives the coarsest sampling). The
-// builders call it twice: once coarse to measure the part, once at the chosen spacing.
+// builders call it more than once: first coarse to measure the part, last at the spacing chosen.
 using LoopsAt = std::function<std::vector<Polyline2>(double spacing)>;
 using ProfileAt = std::function<Polyline2(double spacing)>;
 
 // Prism from z = 0 to z = height over the loops (loops[0] the counter-clockwise outline,
-// loops[1..] clockwise holes, as triangulate_profile takes them). Outputs: V #V by 3, F #F by 3.
+// loops[1..] clockwise holes, as triangulate_profile takes them).
 void extrude_loops(const LoopsAt& loops, double height, int vertices, MatrixX3d& V, MatrixX3i& F);
 
 // Solid of revolution about the z axis of a profile in the (r, z) half plane that runs

@@ -38,8 +38,8 @@ uint64_t edge_key(int a, int b) {
 }
 
 struct Refinement {
-  std::vector<Eigen::Vector3d> P;               // positions
-  std::vector<std::array<int, 3>> T;            // triangles
+  std::vector<Eigen::Vector3d> P;                           // positions
+  std::vector<std::array<int, 3>> T;                        // triangles
   std::unordered_map<uint64_t, std::vector<int>> faces_of;  // edge key -> faces
   std::priority_queue<Edge, std::vector<Edge>, Shorter> heap;
 
@@ -88,10 +88,10 @@ void refine(const MatrixX3d& V, const MatrixX3i& F, int target_vertices, MatrixX
     referenced[F.data()[i]] = 1;
   }
   for (Eigen::Index f = 0; f < F.rows(); ++f)
-    QLOSS_CHECK(F(f, 0) != F(f, 1) && F(f, 1) != F(f, 2) && F(f, 2) != F(f, 0), "refine: face ",
-                f, " repeats a vertex");
-  const int splits = target_vertices - static_cast<int>(std::count(referenced.begin(),
-                                                                   referenced.end(), 1));
+    QLOSS_CHECK(F(f, 0) != F(f, 1) && F(f, 1) != F(f, 2) && F(f, 2) != F(f, 0), "refine: face ", f,
+                " repeats a vertex");
+  const int splits =
+      target_vertices - static_cast<int>(std::count(referenced.begin(), referenced.end(), 1));
   if (splits <= 0) {
     Vout = V;
     Fout = F;

@@ -5,8 +5,8 @@
 
 namespace qloss {
 
-void resample_to_count(const MatrixX3d& V, const MatrixX3i& F, int target_vertices,
-                       MatrixX3d& Vout, MatrixX3i& Fout, const SimplifyOptions& options) {
+void resample_to_count(const MatrixX3d& V, const MatrixX3i& F, int target_vertices, MatrixX3d& Vout,
+                       MatrixX3i& Fout, const SimplifyOptions& options) {
   MatrixX3d Vr;
   MatrixX3i Fr;
   refine(V, F, target_vertices, Vr, Fr);  // a copy when F already references enough vertices

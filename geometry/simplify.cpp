@@ -1,11 +1,13 @@
 // simplify.cpp: greedy quadric edge collapse with a lazy-deletion heap (see simplify.h).
 //
-// The heap holds candidates (cost, u, v) with the stamps that u and v had when the candidate was
-// computed; a popped candidate whose stamps are out of date is stale and dropped (lazy
-// deletion). Equal costs pop in increasing (u, v), so the order is fully deterministic. A popped
-// candidate that fails the link or normal check marks its two ends "blocked"; when a later
-// collapse changes the neighbourhood of a blocked vertex, its edges are pushed again, so the
-// heap runs empty only when no allowed collapse is left.
+// The heap holds candidates (priority, u, v) with the stamps that u and v had when the candidate
+// was computed; a popped candidate whose stamps are out of date is stale and dropped (lazy
+// deletion), and equal priorities pop in increasing (u, v), so the order is fully deterministic.
+// Every candidate is pushed with a placement that passed the geometric check at push time; an
+// edge with no such placement, or whose collapse breaks the link condition when popped, is
+// "blocked" at both ends, and pushed again when a later collapse changes the faces around one of
+// them. So the heap runs empty only when no allowed collapse is left; the checks are then
+// relaxed (see simplify()).
 #include "geometry/simplify.h"
 
 #include <Eigen/Eigenvalues>
@@ -17,7 +19,6 @@
 #include <queue>
 #include <tuple>
 #include <vector>
-#include <cstdio>
 
 #include "core/error.h"
 #include "geometry/collapse_mesh.h"
@@ -51,13 +52,15 @@ double quadric_cost(const Quadric& Q, const Eigen::Vector3d& p) {
 }
 
 // Sum over faces of area · p pᵀ, plus boundary_weight · |e|² · p pᵀ for the plane through each
-// boundary edge e perpendicular to its face (QSlim's discontinuity constraint).
+// boundary edge e perpendicular to its face (QSlim's discontinuity constraint). Area weighting
+// (QSlim's default) rather than vertex_quadrics' unweighted sum: unweighted quadrics gave 1-52%
+// lower Hausdorff errors on 9 of the ABC meshes but cut the rounded ends off abc5's thin plates
+// (49 times higher there, 1.3 times MeshLab's).
 std::vector<Quadric> initial_quadrics(const CollapseMesh& M, double boundary_weight) {
   const MatrixX4d P = face_planes(M.V, M.F);
   std::vector<Quadric> Q(M.V.rows(), Quadric::Zero());
   for (int f = 0; f < static_cast<int>(M.F.rows()); ++f) {
-    const Eigen::Vector3d v0 = M.V.row(M.F(f, 0)), v1 = M.V.row(M.F(f, 1)),
-                          v2 = M.V.row(M.F(f, 2));
+    const Eigen::Vector3d v0 = M.V.row(M.F(f, 0)), v1 = M.V.row(M.F(f, 1)), v2 = M.V.row(M.F(f, 2));
     const double area = 0.5 * (v1 - v0).cross(v2 - v0).norm();
     const Eigen::Vector4d p = P.row(f).transpose();
     const Quadric Qf = area * p * p.transpose();
@@ -90,7 +93,8 @@ std::vector<Eigen::Vector3d> placements(const Quadric& Q, const Eigen::Vector3d&
   const Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
   if (lambda(2) > 0.0 && lambda(0) > min_rcond * lambda(2)) {
     const Eigen::Matrix3d& U = eig.eigenvectors();
-    P.push_back(-U * ((U.transpose() * Q.topRightCorner<3, 1>()).array() / lambda.array()).matrix());
+    P.push_back(-U *
+                ((U.transpose() * Q.topRightCorner<3, 1>()).array() / lambda.array()).matrix());
   }
   return P;
 }
@@ -103,32 +107,39 @@ bool is_stale(const CollapseMesh& M, const Candidate& c) {
 // The state of one simplification: the mesh, its quadrics, the heap and the checks in force.
 struct Collapser {
   CollapseMesh M;
-  std::vector<Quadric> Q;        // #V quadrics, Q[u] += Q[v] on each collapse
+  std::vector<Quadric> Q;  // #V quadrics, Q[u] += Q[v] on each collapse
   // #V: per vertex, the other ends of its edges that had no allowed collapse when last tried.
   std::vector<std::vector<int>> blocked;
   Heap heap;
   double min_cos = 0.0;  // cos of the largest normal turn allowed
   double min_rcond = 0.0;
   double quality_threshold = 0.0;
-  double cost_floor = 0.0;  // costs below this are rounding noise (flat regions)
-  std::vector<double> quality;  // scratch for collapse_quality
+  double cost_floor = 0.0;      // costs below this are rounding noise (flat regions)
 
   // Pushes the edge (a, b) with its best allowed placement, or blocks both ends when no
   // placement is allowed now. As in VCG (MeshLab), the priority of a placement is its quadric
-  // cost (at least cost_floor) divided by min(1, q / quality_threshold), q the worst quality of
-  // the faces it leaves: among equally cheap collapses (a flat region) the one that leaves the
-  // best-shaped triangles goes first, instead of fans growing around one vertex.
+  // cost (at least cost_floor) multiplied by max(1, quality_threshold / q), q the worst quality
+  // of the faces it leaves: among equally cheap collapses (a flat region) the one that leaves
+  // the best-shaped triangles goes first, instead of fans growing around one vertex. Placements
+  // are tried cheapest first, and those that cost more than the best priority so far are
+  // skipped (the penalty only raises a priority); ties keep the order of placements().
   void push(int a, int b) {
     const int u = std::min(a, b), v = std::max(a, b);
+    if (M.frozen[u] || M.frozen[v]) return;  // never collapses: not worth blocking
     const Quadric Quv = Q[u] + Q[v];
-    Candidate best{std::numeric_limits<double>::infinity(), u, v, M.stamp[u], M.stamp[v], {}};
     const std::vector<Eigen::Vector3d> P =
         placements(Quv, M.V.row(u).transpose(), M.V.row(v).transpose(), min_rcond);
-    collapse_quality(M, u, v, P, min_cos, quality);
-    for (size_t i = 0; i < P.size(); ++i) {
-      if (quality[i] < 0.0) continue;
-      double priority = std::max(cost_floor, quadric_cost(Quv, P[i]));
-      if (quality[i] < quality_threshold) priority *= quality_threshold / quality[i];
+    std::vector<std::pair<double, int>> order;  // (cost, index into P)
+    for (int i = 0; i < static_cast<int>(P.size()); ++i)
+      order.push_back({std::max(cost_floor, quadric_cost(Quv, P[i])), i});
+    std::sort(order.begin(), order.end());
+    Candidate best{std::numeric_limits<double>::infinity(), u, v, M.stamp[u], M.stamp[v], {}};
+    for (const auto& [cost, i] : order) {
+      if (cost >= best.priority) break;
+      const double quality = collapse_quality(M, u, v, P[i], min_cos);
+      if (quality < 0.0) continue;
+      const double priority =
+          quality < quality_threshold ? cost * (quality_threshold / quality) : cost;
       if (priority < best.priority) {
         best.priority = priority;
         best.p = P[i];
@@ -161,8 +172,7 @@ struct Collapser {
         block(c.u, c.v);
         continue;
       }
-      collapse_quality(M, c.u, c.v, {c.p}, min_cos, quality);
-      if (quality[0] < 0.0) {  // a neighbour moved since the push
+      if (collapse_quality(M, c.u, c.v, c.p, min_cos) < 0.0) {  // a neighbour moved since
         push(c.u, c.v);
         continue;
       }
@@ -198,8 +208,8 @@ void simplify(const MatrixX3d& V, const MatrixX3i& F, int target_vertices, Matri
               ", expected (0, 180] degrees");
   Collapser C;
   collapse_mesh(V, F, C.M);
-  QLOSS_CHECK(C.M.live_vertices >= target_vertices, "simplify: the mesh has ",
-              C.M.live_vertices, " vertices, fewer than the target ", target_vertices,
+  QLOSS_CHECK(C.M.live_vertices >= target_vertices, "simplify: the mesh has ", C.M.live_vertices,
+              " vertices, fewer than the target ", target_vertices,
               " (refine it first: resample_to_count.h)");
   C.Q = initial_quadrics(C.M, options.boundary_weight);
   C.min_rcond = options.min_rcond;

@@ -82,7 +82,8 @@ bool into_polygon(const Vec2& a, const Vec2& q, const Vec2& b, const Vec2& m) {
 std::vector<int> bridge_holes(const std::vector<Vec2>& p, const std::vector<std::vector<int>>& loops) {
   std::vector<int> polygon = loops[0];
   auto rightmost = [&](size_t h) {
-    return *std::max_element(loops[h].begin(), loops[h].end(), [&](int i, int j) { return p[i].x() < p[j].x(); });
+    return *std::max_element(loops[h].begin(), loops[h].end(),
+                             [&](int i, int j) { return p[i].x() < p[j].x(); });
   };
   std::vector<size_t> order(loops.size() - 1);
   std::iota(order.begin(), order.end(), size_t(1));
@@ -108,8 +109,11 @@ std::vector<int> bridge_holes(const std::vector<Vec2>& p, const std::vector<std:
     // Points right of m first (the hole itself cannot hide them), nearest first.
     std::vector<size_t> candidates(n);
     std::iota(candidates.begin(), candidates.end(), size_t(0));
-    auto key = [&](size_t i) { return std::pair(p[polygon[i]].x() <= p[m].x(), (p[polygon[i]] - p[m]).squaredNorm()); };
-    std::stable_sort(candidates.begin(), candidates.end(), [&](size_t i, size_t j) { return key(i) < key(j); });
+    auto key = [&](size_t i) {
+      return std::pair(p[polygon[i]].x() <= p[m].x(), (p[polygon[i]] - p[m]).squaredNorm());
+    };
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [&](size_t i, size_t j) { return key(i) < key(j); });
     const auto at = std::find_if(candidates.begin(), candidates.end(), visible);
     QLOSS_CHECK(at != candidates.end(), "triangulate_profile: hole ", h, " sees no point of the outline");
     const std::vector<int>& hole = loops[h];
@@ -127,7 +131,8 @@ std::vector<int> bridge_holes(const std::vector<Vec2>& p, const std::vector<std:
 // is a strictly convex corner whose triangle holds no other point, not even on its boundary.
 // Points on straight runs (turning by 0) are never ears themselves; they go when a neighbour's
 // ear takes them as a corner. Such an ear always exists (any triangulation has two ears, and
-// no ear's apex can be straight), so only bad input makes the search fail.
+// no ear's apex can be straight), so the search fails only on bad input: loops that cross or
+// touch, or points closer together than the tolerances.
 std::vector<Tri> clip_ears(const std::vector<Vec2>& p, const std::vector<int>& polygon) {
   const int n = int(polygon.size());
   std::vector<int> prev(n), next(n);
@@ -309,7 +314,6 @@ void triangulate_profile(const std::vector<Polyline2>& loops, double max_edge, M
     if (twin != edges.end()) m.nbr[s / 3][s % 3] = twin->second / 3;
   }
 
-  m.pending.clear();
   for (int t = 0; t < int(m.tri.size()); ++t)
     for (int k = 0; k < 3; ++k) m.pending.emplace_back(t, k);
   m.legalize();

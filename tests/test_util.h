@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 namespace qloss::test {
 
 inline std::string shared_path(const std::string& rel) {
@@ -21,9 +23,11 @@ inline std::string fixture_path(const std::string& name) {
   return (std::filesystem::path(QLOSS_SOURCE_DIR) / "tests" / "fixtures" / name).string();
 }
 
-// A fresh empty folder under the build tree's temp area for a test to write into.
+// A fresh empty folder in the system's temp area for a test to write into; the process id keeps
+// concurrent test runs (ctest -j, two build trees) apart.
 inline std::string temp_dir(const std::string& name) {
-  std::filesystem::path p = std::filesystem::temp_directory_path() / ("qloss_test_" + name);
+  std::filesystem::path p =
+      std::filesystem::temp_directory_path() / ("qloss_test_" + std::to_string(getpid()) + "_" + name);
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();

@@ -3,6 +3,30 @@ add_library(qloss_tools STATIC
   cli.cpp
   memory.cpp
   bench.cpp
+  image.cpp
+  png.cpp
+  deflate.cpp
+  font.cpp
+  render.cpp
+  comparison.cpp
+  metrics_csv.cpp
+  loss_curves.cpp
+  render_cmd.cpp
+  progress.cpp
+  sample.cpp
+  prep_split.cpp
+  prep_sources.cpp
+  prep_pipeline.cpp
+  prep_summary.cpp
+  prep.cpp
+  augment.cpp
+  batch.cpp
+  train_config.cpp
+  trainer.cpp
+  train.cpp
+  trained_model.cpp
+  evaluate.cpp
+  eval_cmd.cpp
 )
 target_link_libraries(qloss_tools PUBLIC qloss_nn qloss_losses)
 

@@ -13,6 +13,11 @@ struct Command {
   int (*run)(int argc, char** argv);
 };
 
+extern const Command kPrepCommand;
 extern const Command kBenchCommand;
+extern const Command kTrainCommand;
+extern const Command kRenderCommand;
+extern const Command kEvalCommand;
+extern const Command kReconstructCommand;
 
 }  // namespace qloss

@@ -2,6 +2,8 @@
 //
 // Exit codes (STYLE habit 11): 0 success, 1 failure (the message says why), 2 usage error (the
 // message is followed by the usage line).
+#include <malloc.h>
+
 #include <cstdio>
 #include <string>
 
@@ -13,7 +15,8 @@ namespace {
 
 using qloss::Command;
 
-const Command* const kCommands[] = {&qloss::kBenchCommand};
+const Command* const kCommands[] = {&qloss::kPrepCommand, &qloss::kTrainCommand, &qloss::kEvalCommand,
+                                     &qloss::kReconstructCommand, &qloss::kBenchCommand, &qloss::kRenderCommand};
 
 const char* kUsage = "usage: qloss [--help] [--version] <command> [<args>]";
 
@@ -29,9 +32,8 @@ void print_help() {
       kUsage);
   for (const Command* c : kCommands) std::printf("  %-14s  %s\n", c->name, c->summary);
   std::printf(
-      "\nStill being built: prep, train, eval, reconstruct, render. This release holds the engine\n"
-      "(tensors with reverse-mode autodiff, layers, BatchNorm, Adam, safetensors checkpoints) and\n"
-      "the losses (Chamfer, quadric, surface, normal, L1). Run the tests with tools/test.sh.\n\n"
+      "\nA first run: tools/demo.sh (prepares the bundled parts, trains, evaluates, writes a report).\n"
+      "Results are bitwise identical for the same seed and binary, at any --threads.\n\n"
       "Exit codes: 0 success, 1 failure, 2 usage error.\n");
 }
 
@@ -43,6 +45,11 @@ int usage_error(const std::string& message, const char* usage) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Keep freed memory for reuse instead of returning large blocks to the kernel: every training
+  // step allocates the same large activations again, and fresh pages cost a page fault each
+  // (measured: more than half of a lite training step went to faults and zeroing without this).
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   if (argc < 2) return usage_error("no command given (try 'qloss --help')", kUsage);
   const std::string cmd = argv[1];
   if (cmd == "-h" || cmd == "--help" || cmd == "help" || cmd == "--version" || cmd == "version") {

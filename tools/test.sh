@@ -5,19 +5,8 @@
 #   QLOSS_BUILD_DIR=dir   build somewhere else (default: build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-
-packages=(cmake make g++ libeigen3-dev doctest-dev libtinyobjloader-dev file)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "test.sh: installing ${missing[*]}"
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo=sudo
-  $sudo apt-get update -q
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+source tools/install_deps.sh
+qloss_install_deps
 
 build=${QLOSS_BUILD_DIR:-build}
 jobs=$(nproc)

@@ -15,8 +15,8 @@
 
 namespace qloss::test {
 
-inline void from_lists(const std::vector<Eigen::Vector3d>& P, const std::vector<std::array<int, 3>>& T,
-                       MatrixX3d& V, MatrixX3i& F) {
+inline void from_lists(const std::vector<Eigen::Vector3d>& P,
+                       const std::vector<std::array<int, 3>>& T, MatrixX3d& V, MatrixX3i& F) {
   V.resize(static_cast<Eigen::Index>(P.size()), 3);
   for (size_t i = 0; i < P.size(); ++i) V.row(i) = P[i].transpose();
   F.resize(static_cast<Eigen::Index>(T.size()), 3);
@@ -60,7 +60,8 @@ inline void cube_grid(int n, MatrixX3d& V, MatrixX3i& F) {
   std::vector<std::array<int, 3>> T;
   auto vertex = [&](std::array<int, 3> q) {
     auto [it, inserted] = index.try_emplace(q, (int)P.size());
-    if (inserted) P.push_back(Eigen::Vector3d(q[0], q[1], q[2]) * (2.0 / n) - Eigen::Vector3d::Ones());
+    if (inserted)
+      P.push_back(Eigen::Vector3d(q[0], q[1], q[2]) * (2.0 / n) - Eigen::Vector3d::Ones());
     return it->second;
   };
   for (int d = 0; d < 3; ++d) {

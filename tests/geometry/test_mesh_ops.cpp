@@ -165,3 +165,20 @@ TEST_CASE("geometry: vertex_adjacency and vertex_faces are sorted 1-rings") {
   }
   CHECK_THROWS_AS(vertex_adjacency(F, 3), Error);
 }
+
+TEST_CASE("geometry: functions given face indices outside V throw instead of reading wild memory") {
+  MatrixX3d V;
+  MatrixX3i F;
+  tetrahedron(V, F);
+  F(2, 1) = 4;
+  MatrixX3d U;
+  MatrixX3i G;
+  Eigen::VectorXi J;
+  CHECK_THROWS_WITH_AS(per_vertex_normals(V, F), doctest::Contains("expected face indices in [0, 4)"), Error);
+  CHECK_THROWS_AS(face_normals(V, F), Error);
+  CHECK_THROWS_AS(clean_mesh(V, F, U, G), Error);
+  CHECK_THROWS_AS(remove_unreferenced(V, F, U, G, J), Error);
+  F(2, 1) = -1;
+  CHECK_THROWS_AS(connected_components(F, J), Error);
+  CHECK_THROWS_AS(vertex_faces(F, 4), Error);
+}

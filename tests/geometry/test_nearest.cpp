@@ -146,5 +146,7 @@ TEST_CASE("geometry: 1e5 AABB queries near a 20k-face mesh take well under a sec
           seconds[0] * 1e3, " ms, in the bounding box ", seconds[1] * 1e3, " ms (", num_threads(), " threads)");
   // Points near the surface are what the losses and Metro ask about; far points open more of
   // the tree (every face nearly as far as the nearest), so only their time is reported.
+#if !defined(__SANITIZE_ADDRESS__)  // sanitizers make everything ~10 times slower
   CHECK(seconds[0] < 1.0);
+#endif
 }

@@ -1,6 +1,7 @@
 // test_refine.cpp: refine() and resample_to_count() keep the surface and reach the count.
 #include <doctest/doctest.h>
 
+#include "geometry/aabb_tree.h"
 #include "geometry/refine.h"
 #include "geometry/resample_to_count.h"
 #include "tests/geometry/simplify_test_meshes.h"
@@ -44,6 +45,22 @@ TEST_CASE("refine: an octahedron reaches the count with every vertex on its surf
   // Every face keeps the orientation of the face it came from: outward.
   for (Eigen::Index f = 0; f < Fr.rows(); ++f)
     CHECK(test::face_normal(Vr, Fr, f).dot(Vr.row(Fr(f, 0)).transpose()) > 0.0);
+}
+
+TEST_CASE("refine: every new vertex lies on the original mesh") {
+  MatrixX3d V;
+  MatrixX3i F;
+  test::icosphere(1, V, F);  // 42 vertices
+  MatrixX3d Vr;
+  MatrixX3i Fr;
+  refine(V, F, 1500, Vr, Fr);
+  REQUIRE(Vr.rows() == 1500);
+  const AabbTree tree(V, F);
+  double worst = 0.0;
+  for (Eigen::Index v = 0; v < Vr.rows(); ++v)
+    worst = std::max(worst, tree.closest(Vr.row(v)).sq_distance);
+  CHECK(std::sqrt(worst) < 1e-14);
+  CHECK(total_area(Vr, Fr) == doctest::Approx(total_area(V, F)).epsilon(1e-12));
 }
 
 TEST_CASE("refine: the longest edges go first, so edges end up nearly uniform") {

@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "geometry/simplify.h"
+#include "tests/geometry/mesh_fixtures.h"
 #include "tests/geometry/simplify_test_meshes.h"
 
 using namespace qloss;
@@ -133,6 +134,42 @@ TEST_CASE("simplify: an open grid keeps its boundary on the boundary lines") {
   }
 }
 
+TEST_CASE("simplify: a torus keeps its genus") {
+  MatrixX3d V;
+  MatrixX3i F;
+  test::torus(40, 20, 1.0, 0.3, V, F);  // 800 vertices
+  MatrixX3d Vs;
+  MatrixX3i Fs;
+  simplify(V, F, 100, Vs, Fs);
+  REQUIRE(Vs.rows() == 100);
+  check_closed_manifold(Fs);
+  CHECK(Fs.rows() == 200);  // Euler characteristic 0: F = 2 V
+  // No triangulated torus has fewer than 7 vertices: the link condition stops the collapses.
+  CHECK_THROWS_AS(simplify(V, F, 6, Vs, Fs), Error);
+}
+
+TEST_CASE("simplify: the ends of a non-manifold edge stay where they are") {
+  MatrixX3d V;
+  MatrixX3i F;
+  test::icosphere(2, V, F);  // 162 vertices
+  // A fin on the edge (a, b) of face 0: that edge is now in 3 faces.
+  const int a = F(0, 0), b = F(0, 1), w = static_cast<int>(V.rows());
+  MatrixX3d Vf(V.rows() + 1, 3);
+  Vf << V, 2.0 * V.row(a);
+  MatrixX3i Ff(F.rows() + 1, 3);
+  Ff << F, Eigen::RowVector3i(a, b, w);
+  MatrixX3d Vs;
+  MatrixX3i Fs;
+  simplify(Vf, Ff, 60, Vs, Fs);
+  REQUIRE(Vs.rows() == 60);
+  CHECK(test::edge_census(Fs).by_faces[3] == 1);
+  for (int kept : {a, b, w}) {
+    bool found = false;
+    for (Eigen::Index v = 0; v < Vs.rows(); ++v) found = found || Vs.row(v) == Vf.row(kept);
+    CHECK(found);
+  }
+}
+
 TEST_CASE("simplify: the same input gives bitwise the same output") {
   MatrixX3d V;
   MatrixX3i F;
@@ -183,13 +220,9 @@ TEST_CASE("simplify: bad input throws with a message") {
   Fbad = F;
   Fbad(0, 0) = static_cast<int>(V.rows());
   CHECK_THROWS_AS(simplify(V, Fbad, 20, Vs, Fs), Error);
-  MatrixX3i Ftriple(F.rows() + 1, 3);
-  Ftriple << F, F.row(0);  // the edges of face 0 are now in 3 faces
-  CHECK_THROWS_AS(simplify(V, Ftriple, 20, Vs, Fs), Error);
   // A tetrahedron cannot lose a vertex and stay a closed surface.
-  MatrixX3d Vt(4, 3);
-  Vt << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
-  MatrixX3i Ft(4, 3);
-  Ft << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  MatrixX3d Vt;
+  MatrixX3i Ft;
+  test::tetrahedron(Vt, Ft);
   CHECK_THROWS_AS(simplify(Vt, Ft, 3, Vs, Fs), Error);
 }

@@ -17,7 +17,7 @@
 # output is measured against the input the same way: MeshLab's "Hausdorff Distance" filter, run
 # in both directions with vertex, edge and face samples; the larger maximum is the two-sided
 # Hausdorff distance. The table reports it as a fraction of the bounding-box diagonal, as MeshLab
-# prints it (6 decimals: 0 means below 5e-7).
+# prints it (6 decimals: 0 means below 5e-7); ratio is ours over the better MeshLab result.
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -44,7 +44,7 @@ cat > "$work/decimate.mlx" <<'EOF'
   <Param type="RichFloat" value="0.3" name="QualityThr"/>
   <Param type="RichBool" value="false" name="PreserveBoundary"/>
   <Param type="RichFloat" value="1" name="BoundaryWeight"/>
-  <Param type="RichBool" value="false" name="PreserveNormal"/>
+  <Param type="RichBool" value="@NORMAL@" name="PreserveNormal"/>
   <Param type="RichBool" value="false" name="PreserveTopology"/>
   <Param type="RichBool" value="true" name="OptimalPlacement"/>
   <Param type="RichBool" value="false" name="PlanarQuadric"/>
@@ -98,7 +98,23 @@ hausdorff() {
   awk '/w.r.t. BBox Diag/ { getline; print $5 + 0 }' "$work/hausdorff.log" | sort -g | tail -1
 }
 
-printf '%-58s %7s %11s %11s %11s %7s %8s\n' mesh verts ours meshlab openmesh ratio ours_ms
+# meshlab_decimate INPUT OUTPUT PRESERVE_NORMAL FACES: decimates until OUTPUT has TARGET vertices
+# (at most 5 tries); prints the Hausdorff distance, with the vertex count if it is not TARGET.
+meshlab_decimate() {
+  local faces=$4 got=0
+  for _ in 1 2 3 4 5; do
+    sed "s/@FACES@/$faces/; s/@NORMAL@/$3/" "$work/decimate.mlx" > "$work/run.mlx"
+    meshlab -i "$1" -o "$2" -s "$work/run.mlx"
+    got=$(vertex_count "$2")
+    ((got == target)) && break
+    faces=$((faces + 2 * (target - got)))
+  done
+  local h
+  h=$(hausdorff "$1" "$2")
+  ((got == target)) && echo "$h" || echo "$h($got)"
+}
+
+printf '%-46s %6s %9s %9s %9s %9s %6s %7s\n' mesh verts ours meshlab ml_normal openmesh ratio ours_ms
 find "$data" -type f \( -name '*.obj' -o -name '*.stl' -o -name '*.off' -o -name '*.ply' \) |
   sort | while read -r mesh; do
   name=$(basename "$mesh")
@@ -106,24 +122,18 @@ find "$data" -type f \( -name '*.obj' -o -name '*.stl' -o -name '*.off' -o -name
   prefix=$work/$name
   read -r nv nf euler boundary nout ms < <("$driver" "$mesh" "$target" "$prefix")
   ours=$(hausdorff "${prefix}_in.ply" "${prefix}_ours.ply")
-  ml="-" om="-" ratio="-"
+  ml="-" mln="-" om="-" ratio="-"
   if ((nv > target)); then
     faces=$((2 * (target - euler) - boundary))
-    for _ in 1 2 3 4 5; do
-      sed "s/@FACES@/$faces/" "$work/decimate.mlx" > "$work/run.mlx"
-      meshlab -i "${prefix}_in.ply" -o "${prefix}_meshlab.ply" -s "$work/run.mlx"
-      got=$(vertex_count "${prefix}_meshlab.ply")
-      ((got == target)) && break
-      faces=$((faces + 2 * (target - got)))
-    done
-    ml=$(hausdorff "${prefix}_in.ply" "${prefix}_meshlab.ply")
-    ((got == target)) || ml="$ml($got)"
+    ml=$(meshlab_decimate "${prefix}_in.ply" "${prefix}_meshlab.ply" false "$faces")
+    mln=$(meshlab_decimate "${prefix}_in.ply" "${prefix}_meshlab_normal.ply" true "$faces")
     if command -v OpenMesh-commandlineDecimater > /dev/null; then
       OpenMesh-commandlineDecimater -M Q -M NF -n "-$target" -i "${prefix}_in.obj" \
         -o "${prefix}_openmesh.off" > /dev/null 2>&1 || true
       om=$(hausdorff "${prefix}_in.ply" "${prefix}_openmesh.off")
     fi
-    ratio=$(awk -v a="$ours" -v b="${ml%%(*}" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "-" }')
+    ratio=$(awk -v a="$ours" -v b="${ml%%(*}" -v c="${mln%%(*}" \
+      'BEGIN { m = b < c ? b : c; if (m > 0) printf "%.2f", a / m; else print "-" }')
   fi
-  printf '%-58s %7s %11s %11s %11s %7s %8s\n' "${name:0:58}" "$nv" "$ours" "$ml" "$om" "$ratio" "$ms"
+  printf '%-46s %6s %9s %9s %9s %9s %6s %7s\n' "${name:0:46}" "$nv" "$ours" "$ml" "$mln" "$om" "$ratio" "$ms"
 done

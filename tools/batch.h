@@ -1,0 +1,19 @@
+// batch.h: a batch of meshes as the network input and the losses' targets.
+#pragma once
+#include <vector>
+
+#include "losses/targets.h"
+
+namespace qloss {
+
+struct MeshBatchItem {
+  const MatrixX3d* V;          // #V by 3 positions (after augmentation)
+  const MatrixX3i* F;          // #F by 3 faces
+  const MeshTopology* topology;  // of F, computed once per sample
+};
+
+// points (B, N, 3) = the network input and targets.points; quadrics (B, N, 16) and unit
+// area-weighted normals (B, N, 3) computed from each item's positions. Every item has N vertices.
+LossTargets make_targets(const std::vector<MeshBatchItem>& items);
+
+}  // namespace qloss

@@ -1,0 +1,106 @@
+// eval_cmd.cpp: `qloss eval` and `qloss reconstruct`.
+#include <cstdio>
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "geometry/write_obj.h"
+#include "geometry/write_ply.h"
+#include "tools/cli.h"
+#include "tools/commands.h"
+#include "tools/evaluate.h"
+#include "tools/image.h"
+#include "tools/progress.h"
+
+namespace qloss {
+
+namespace fs = std::filesystem;
+
+static const char* kEvalUsage = "usage: qloss eval RUN_DIR|CHECKPOINT [--data DIR] [--split test|train] [--out DIR] [--threads T]";
+
+static const char* kEvalHelp =
+    "Evaluate a trained model with the paper's metrics.\n\n%s\n\n"
+    "  RUN_DIR|CHECKPOINT  a run folder of qloss train (uses best.safetensors, else last) or a checkpoint\n"
+    "                      file inside one (its config.json gives the model)\n"
+    "  --data DIR          the dataset (default: the one the run was trained on)\n"
+    "  --split S           test (default) or train\n"
+    "  --out DIR           where eval.csv and eval.md go (default RUN_DIR/eval_<split>)\n\n"
+    "Per shape: Chamfer distance x10^3, Metro error x10 (Hausdorff distance to the AtlasNet patch\n"
+    "meshes), F-score at 1%% of the bounding diagonal, normal consistency and the quadric loss; the\n"
+    "summary gives median and max of the first two as the paper's Table 1. eval.md states every\n"
+    "convention.\n";
+
+static const char* kReconUsage = "usage: qloss reconstruct RUN_DIR|CHECKPOINT SAMPLE... --out DIR";
+
+static const char* kReconHelp =
+    "Write a trained model's reconstructions, to open in MeshLab.\n\n%s\n\n"
+    "  SAMPLE...   prepared samples (DIR/samples/NAME.safetensors, from qloss prep)\n"
+    "  --out DIR   for each NAME: NAME_input.ply (the normalised input mesh), NAME_points.ply (the\n"
+    "              reconstructed points, coloured by patch) and NAME_patches.obj (each AtlasNet patch's\n"
+    "              uv grid triangulated)\n";
+
+static int eval_command(int argc, char** argv) {
+  Args a(argc, argv, 2);
+  if (a.help()) {
+    std::printf(kEvalHelp, kEvalUsage);
+    return 0;
+  }
+  if (a.positional().size() != 1) throw UsageError("give one run folder or checkpoint");
+  const std::string target = a.positional()[0];
+  const std::string split = a.text("split", "test");
+  if (split != "test" && split != "train") throw UsageError("--split must be test or train");
+  std::string data = a.text("data", ""), out = a.text("out", "");
+  set_num_threads(int(a.integer("threads", num_threads(), 1, 1024)));
+  a.finish();
+  TrainedModel t = load_trained(target);
+  if (data.empty()) data = t.config.data;
+  const fs::path run = fs::is_directory(target) ? fs::path(target) : fs::path(target).parent_path();
+  if (out.empty()) out = (run / ("eval_" + split)).string();
+  const std::vector<Sample> shapes = load_split(data, split, 0);
+  QLOSS_CHECK(!shapes.empty(), data, ": the ", split, " split is empty");
+  std::vector<ShapeMetrics> rows;
+  Progress bar(int64_t(shapes.size()), "shapes");
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    rows.push_back(evaluate_shape(shapes[i], reconstruct(*t.model, shapes[i].V), uint64_t(i)));
+    bar.update(int64_t(i + 1), shapes[i].name);
+  }
+  bar.finish("evaluated " + t.checkpoint);
+  write_evaluation(rows, out, "qloss eval: " + t.checkpoint + " on " + data + " (" + split + ")");
+  std::printf("%s/eval.md\n%s/eval.csv\n", out.c_str(), out.c_str());
+  return 0;
+}
+
+static int reconstruct_command(int argc, char** argv) {
+  Args a(argc, argv, 2);
+  if (a.help()) {
+    std::printf(kReconHelp, kReconUsage);
+    return 0;
+  }
+  const std::vector<std::string> args = a.positional();
+  if (args.size() < 2) throw UsageError("give a run folder or checkpoint and at least one sample");
+  const std::string out = a.text("out", "");
+  if (out.empty()) throw UsageError("--out DIR is required");
+  a.finish();
+  TrainedModel t = load_trained(args[0]);
+  fs::create_directories(out);
+  for (size_t i = 1; i < args.size(); ++i) {
+    const Sample s = load_sample(args[i]);
+    const Reconstruction r = reconstruct(*t.model, s.V);
+    MatrixX3u8 colour(r.points.rows(), 3);  // the patch colours of qloss render's pictures
+    for (Eigen::Index p = 0; p < r.points.rows(); ++p) {
+      const Rgb c = patch_colour(r.patch(p));
+      colour.row(p) << c.r, c.g, c.b;
+    }
+    const std::string base = (fs::path(out) / s.name).string();
+    write_ply(base + "_input.ply", s.V, s.F);
+    write_point_cloud_ply(base + "_points.ply", r.points, nullptr, &colour);
+    write_obj(base + "_patches.obj", r.patch_V, r.patch_F);
+    std::printf("%s_input.ply\n%s_points.ply\n%s_patches.obj\n", base.c_str(), base.c_str(), base.c_str());
+  }
+  return 0;
+}
+
+const Command kEvalCommand{"eval", kEvalUsage, "the paper's metrics (Chamfer x10^3, Metro x10, ...) on a split", eval_command};
+const Command kReconstructCommand{"reconstruct", kReconUsage, "write reconstructions as PLY / OBJ", reconstruct_command};
+
+}  // namespace qloss

@@ -1,0 +1,39 @@
+// sample.h: a prepared training sample and a prepared dataset folder.
+//
+// A sample is one connected mesh component, simplified to exactly N vertices (2500 by default) and
+// normalised into the unit sphere (geometry/normalize_unit_sphere.h). It is stored as a safetensors
+// file (core/safetensors.h: checksummed, written atomically) with
+//   "vertices"  F32 (N, 3)   positions
+//   "faces"     I64 (F, 3)   0-based triangles
+// and metadata "format" = "qloss-sample-1", "source" (the input file), "component" (its index there),
+// plus whatever the preparation recorded (counts, Hausdorff error of the simplification).
+// A dataset folder DIR holds DIR/samples/<name>.safetensors, DIR/train.txt and DIR/test.txt (one
+// sample name a line) and DIR/manifest.tsv (written by `qloss prep`).
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+#include "geometry/mesh.h"
+
+namespace qloss {
+
+struct Sample {
+  std::string name;
+  MatrixX3d V;  // #V by 3, as stored (float32 precision)
+  MatrixX3i F;  // #F by 3
+  std::map<std::string, std::string> metadata;
+};
+
+void save_sample(const std::string& path, const Sample& s);
+Sample load_sample(const std::string& path);  // validates format, shapes and face indices
+
+// The sample names listed in DIR/<split>.txt ("train" or "test"), in file order.
+std::vector<std::string> read_split(const std::string& dir, const std::string& split);
+std::string sample_path(const std::string& dir, const std::string& name);
+
+// Every sample of a split, loaded and checked to have `vertices` vertices (0: any count, but all
+// equal). Errors name the dataset, the sample and what differs.
+std::vector<Sample> load_split(const std::string& dir, const std::string& split, int64_t vertices);
+
+}  // namespace qloss

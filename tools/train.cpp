@@ -1,0 +1,126 @@
+// train.cpp: `qloss train` — parse the flags into a TrainConfig and run the trainer.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "tools/cli.h"
+#include "tools/commands.h"
+#include "tools/trainer.h"
+
+namespace qloss {
+
+namespace fs = std::filesystem;
+
+static const char* kTrainUsage =
+    "usage: qloss train --data DIR [--preset lite|paper] [--loss chamfer=1,quadric=1,...] [--epochs E] [--batch B]\n"
+    "                   [--lr LR] [--lr-step S] [--lr-decay G] [--augment] [--seed S] [--threads T] [--out RUN_DIR]\n"
+    "       qloss train --resume RUN_DIR [--epochs E] [--threads T]";
+
+static const char* kTrainHelp =
+    "Train the DG-AtlasNet auto-encoder on a prepared dataset (qloss prep).\n\n%s\n\n"
+    "  --data DIR          dataset folder: samples/, train.txt, test.txt\n"
+    "  --preset P          paper (the paper's model, 44.3 M parameters) or lite (0.6 M, minutes on a\n"
+    "                      laptop); default lite\n"
+    "  --loss SPEC         weights of the terms chamfer, quadric, surface, normal, l1 (default\n"
+    "                      chamfer=1,quadric=1); unnamed terms are 0\n"
+    "  --epochs E          epochs to train (default 100)\n"
+    "  --batch B           batch size (default 16; a last batch of 1 is skipped: BatchNorm needs 2)\n"
+    "  --lr LR             Adam learning rate (default 1e-4 with the quadric loss, else 1e-3, as the paper)\n"
+    "  --lr-step S         multiply the lr by --lr-decay every S epochs (default 100)\n"
+    "  --lr-decay G        (default 0.8)\n"
+    "  --weight-decay W    Adam's L2 penalty (default 0)\n"
+    "  --augment           the paper's augmentation: each shape 4x per epoch, scaled / rotated / both / as is\n"
+    "  --reduction R       paper (sum over points, mean over the batch; default) or mean\n"
+    "  --init I            paper (N(0, 0.02) convolutions; default) or pytorch\n"
+    "  --k K, --latent L, --patches P, --points N   override the preset's kNN size, latent size,\n"
+    "                      AtlasNet patches and output points\n"
+    "  --seed S            every random draw follows from it (default 1)\n"
+    "  --threads T         OpenMP threads (default: all cores); results do not depend on it\n"
+    "  --out RUN_DIR       where to write (default runs/train); must not hold a run already\n"
+    "  --resume RUN_DIR    continue an interrupted run exactly where it stopped\n\n"
+    "RUN_DIR gets config.json, metrics.csv (per epoch: lr, train and test loss per term),\n"
+    "timing.csv, last.safetensors and best.safetensors. Ctrl-C saves last.safetensors and exits\n"
+    "(code 130); --resume then continues bit-identically to a run never interrupted.\n";
+
+static TrainConfig config_from_flags(Args& a) {
+  TrainConfig c;
+  c.data = a.text("data", "");
+  if (c.data.empty()) throw UsageError("--data DIR is required (a folder made by qloss prep)");
+  const std::string preset = a.text("preset", "lite");
+  if (preset != "lite" && preset != "paper") throw UsageError("--preset must be lite or paper, got '" + preset + "'");
+  c.model = model_preset(preset);
+  c.model.k = a.integer("k", c.model.k, 1, 1000);
+  c.model.latent = a.integer("latent", c.model.latent, 2, 1 << 16);
+  c.model.patches = a.integer("patches", c.model.patches, 1, 10000);
+  c.model.points = a.integer("points", c.model.points, 1, 1 << 22);
+  if (c.model.points % c.model.patches)
+    throw UsageError("--points (" + std::to_string(c.model.points) + ") must be a multiple of --patches (" +
+                     std::to_string(c.model.patches) + ")");
+  try {
+    c.weights = parse_loss_weights(a.text("loss", "chamfer=1,quadric=1"));
+  } catch (const Error& e) {
+    throw UsageError(e.what());
+  }
+  c.epochs = a.integer("epochs", 100, 0, 1000000);
+  c.batch = a.integer("batch", 16, 2, 100000);
+  c.lr = a.real("lr", c.weights.quadric != 0.0 ? 1e-4 : 1e-3, 1e-12, 10.0);
+  c.lr_step = a.integer("lr-step", 100, 1, 1000000);
+  c.lr_decay = a.real("lr-decay", 0.8, 0.0, 1.0);
+  c.weight_decay = a.real("weight-decay", 0.0, 0.0, 10.0);
+  c.augment = a.flag("augment");
+  const std::string reduction = a.text("reduction", "paper");
+  if (reduction != "paper" && reduction != "mean") throw UsageError("--reduction must be paper or mean");
+  c.reduction = reduction == "mean" ? Reduction::Mean : Reduction::PaperSum;
+  c.init = a.text("init", "paper");
+  if (c.init != "paper" && c.init != "pytorch") throw UsageError("--init must be paper or pytorch");
+  c.seed = a.integer("seed", 1, 0, std::numeric_limits<int64_t>::max());
+  c.out = a.text("out", "runs/train");
+  return c;
+}
+
+static int train_command(int argc, char** argv) {
+  Args a(argc, argv, 2);
+  if (a.help()) {
+    std::printf(kTrainHelp, kTrainUsage);
+    return 0;
+  }
+  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+  const bool resume = a.has("resume");
+  TrainConfig c;
+  if (resume) {
+    const std::string dir = a.text("resume", "");
+    const fs::path cfg = fs::path(dir) / "config.json";
+    std::ifstream in(cfg);
+    if (!in) throw Error(cfg.string() + ": cannot open (is " + dir + " a run folder of qloss train?)");
+    std::stringstream text;
+    text << in.rdbuf();
+    c = config_from_json(text.str(), cfg.string());
+    c.out = dir;
+    c.epochs = a.integer("epochs", c.epochs, 0, 1000000);
+    if (!fs::exists(fs::path(dir) / "last.safetensors")) throw Error(dir + ": no last.safetensors to resume from");
+  } else {
+    c = config_from_flags(a);
+    if (fs::exists(fs::path(c.out) / "last.safetensors") || fs::exists(fs::path(c.out) / "metrics.csv"))
+      throw Error(c.out + " holds a run already: continue it with --resume " + c.out + ", or choose another --out");
+    fs::create_directories(c.out);
+  }
+  c.threads = a.integer("threads", num_threads(), 1, 1024);
+  c.stop_after_steps = a.integer("stop-after-steps", 0, 0, std::numeric_limits<int64_t>::max());
+  if (resume) {
+    try {
+      a.finish();
+    } catch (const UsageError& e) {
+      throw UsageError(std::string(e.what()) + " (with --resume only --epochs and --threads may be given)");
+    }
+  } else {
+    a.finish();
+  }
+  return run_training(c, resume);
+}
+
+const Command kTrainCommand{"train", kTrainUsage, "train the auto-encoder on a prepared dataset", train_command};
+
+}  // namespace qloss

@@ -1,0 +1,258 @@
+// trainer.cpp: epochs, steps, evaluation, checkpoints, metrics, Ctrl-C.
+#include "tools/trainer.h"
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/autograd.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "nn/adam.h"
+#include "nn/checkpoint.h"
+#include "nn/init.h"
+#include "tools/augment.h"
+#include "tools/batch.h"
+#include "tools/progress.h"
+#include "tools/sample.h"
+
+namespace qloss {
+
+namespace fs = std::filesystem;
+
+static std::atomic<bool> g_interrupted{false};
+
+static void on_sigint(int) {
+  g_interrupted = true;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+// Exact text for a double (hex float), so checkpoints restore sums bit for bit.
+static std::string exact(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", x);
+  return buf;
+}
+
+static double parse_exact(const std::map<std::string, std::string>& meta, const std::string& key) {
+  auto it = meta.find(key);
+  QLOSS_CHECK(it != meta.end(), "checkpoint metadata has no '", key, "'");
+  return std::strtod(it->second.c_str(), nullptr);
+}
+
+// Running sums of loss values over the samples of an epoch: [total, term 0, term 1, ...].
+struct LossSums {
+  std::vector<double> sum;
+  double count = 0.0;
+
+  void add(const LossValues& v, double weight_of_total, int64_t samples) {
+    if (sum.empty()) sum.assign(v.terms.size() + 1, 0.0);
+    sum[0] += weight_of_total * double(samples);
+    for (size_t i = 0; i < v.terms.size(); ++i) sum[i + 1] += double(v.terms[i].second) * double(samples);
+    count += double(samples);
+  }
+  double mean(size_t i) const { return count > 0 ? sum[i] / count : std::nan(""); }
+  std::string encode() const {
+    std::string s = exact(count);
+    for (double x : sum) s += " " + exact(x);
+    return s;
+  }
+  static LossSums decode(const std::string& text) {
+    std::istringstream in(text);
+    LossSums l;
+    std::string word;
+    if (in >> word) l.count = std::strtod(word.c_str(), nullptr);
+    while (in >> word) l.sum.push_back(std::strtod(word.c_str(), nullptr));
+    return l;
+  }
+};
+
+struct Data {
+  std::vector<Sample> train, test;
+  std::vector<MeshTopology> train_topology, test_topology;
+};
+
+static Data load_data(const TrainConfig& c) {
+  Data d;
+  d.train = load_split(c.data, "train", 0);
+  QLOSS_CHECK(d.train.size() >= 2, c.data, ": the train split has ", d.train.size(),
+              " samples; training needs at least 2 (BatchNorm needs a batch of 2)");
+  if (fs::exists(fs::path(c.data) / "test.txt")) d.test = load_split(c.data, "test", d.train[0].V.rows());
+  QLOSS_CHECK(d.train[0].V.rows() >= c.model.k, c.data, ": samples have ", d.train[0].V.rows(),
+              " vertices, fewer than the model's k = ", c.model.k);
+  for (const Sample& s : d.train) d.train_topology.push_back(mesh_topology(s.F, s.V.rows()));
+  for (const Sample& s : d.test) d.test_topology.push_back(mesh_topology(s.F, s.V.rows()));
+  return d;
+}
+
+// The loss of one forward pass; throws naming the step and the term if anything is not finite.
+static LossValues checked_loss(const Tensor& Y, const LossTargets& t, const TrainConfig& c, const std::string& where) {
+  LossValues v = combined_loss(Y, t, c.weights, c.reduction);
+  for (auto& [name, value] : v.terms)
+    QLOSS_CHECK(std::isfinite(value), where, ": the ", name, " loss is ", value,
+                " — training stopped; the last checkpoint is the last good state");
+  return v;
+}
+
+static LossSums evaluate(AutoEncoder& model, const Data& d, const TrainConfig& c) {
+  LossSums sums;
+  model.eval();
+  NoGradGuard no_grad;
+  for (size_t i = 0; i < d.test.size(); i += size_t(c.batch)) {
+    std::vector<MeshBatchItem> items;
+    for (size_t j = i; j < std::min(d.test.size(), i + size_t(c.batch)); ++j)
+      items.push_back({&d.test[j].V, &d.test[j].F, &d.test_topology[j]});
+    const LossTargets t = make_targets(items);
+    const LossValues v = checked_loss(model.forward(t.points, nullptr), t, c, "test evaluation");
+    sums.add(v, v.total.item(), int64_t(items.size()));
+  }
+  model.train();
+  return sums;
+}
+
+static std::string csv_header(const LossWeights& w) {
+  std::vector<std::string> terms;
+  for (const auto& [name, weight] : std::vector<std::pair<std::string, double>>{
+           {"chamfer", w.chamfer}, {"quadric", w.quadric}, {"surface", w.surface}, {"normal", w.normal}, {"l1", w.l1}})
+    if (weight != 0.0) terms.push_back(name);
+  std::string h = "epoch,lr";
+  for (const char* split : {"train", "test"}) {
+    h += std::string(",") + split + "_loss";
+    for (const std::string& t : terms) h += std::string(",") + split + "_" + t;
+  }
+  return h + "\n";
+}
+
+static std::string csv_values(const LossSums& s, size_t terms) {
+  std::string out;
+  char buf[32];
+  for (size_t i = 0; i <= terms; ++i) {
+    std::snprintf(buf, sizeof buf, ",%.9g", s.count > 0 ? s.mean(i) : std::nan(""));
+    out += s.count > 0 ? buf : ",";
+  }
+  return out;
+}
+
+static void append(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::app);
+  out << text;
+  QLOSS_CHECK(out.good(), path.string(), ": cannot write");
+}
+
+static std::string loss_text(const LossSums& s, const LossValues& names) {
+  std::string out;
+  char buf[64];
+  for (size_t i = 0; i < names.terms.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%s%s %.5g", i ? " " : "", names.terms[i].first.c_str(), s.mean(i + 1));
+    out += buf;
+  }
+  return out;
+}
+
+int run_training(const TrainConfig& c, bool resume) {
+  set_num_threads(int(c.threads));
+  const fs::path run(c.out);
+  const Data d = load_data(c);
+  AutoEncoder model(c.model);
+  Rng init_rng(uint64_t(c.seed), 1);
+  init_parameters(model, c.init == "pytorch" ? InitScheme::PyTorch : InitScheme::Paper, init_rng);
+  Adam opt(model.named_parameters(), AdamOptions{c.lr, 0.9, 0.999, 1e-8, c.weight_decay});
+
+  int64_t epoch = 0, position = 0, global_step = 0;
+  double best = std::numeric_limits<double>::infinity();
+  LossSums train_sums;
+  if (resume) {
+    const auto meta = load_checkpoint((run / "last.safetensors").string(), model, &opt);
+    epoch = int64_t(parse_exact(meta, "epoch"));
+    position = int64_t(parse_exact(meta, "position"));
+    global_step = int64_t(parse_exact(meta, "global_step"));
+    best = parse_exact(meta, "best");
+    train_sums = LossSums::decode(meta.at("train_sums"));
+    std::fprintf(stderr, "resuming %s at epoch %lld, batch %lld\n", c.out.c_str(), (long long)epoch + 1,
+                 (long long)position + 1);
+  } else {
+    std::ofstream(run / "config.json") << config_to_json(c);
+    std::ofstream(run / "metrics.csv") << csv_header(c.weights);
+    std::ofstream(run / "timing.csv") << "epoch,seconds,shapes_per_second\n";
+  }
+  // A checkpoint records where training continues: epoch `at_epoch`, batch `at_position`.
+  auto save = [&](const fs::path& path, int64_t at_epoch, int64_t at_position, int64_t at_step) {
+    save_checkpoint(path.string(), model, &opt,
+                    {{"epoch", std::to_string(at_epoch)}, {"position", std::to_string(at_position)},
+                     {"global_step", std::to_string(at_step)}, {"best", exact(best)},
+                     {"train_sums", train_sums.encode()}, {"qloss_version", QLOSS_VERSION}});
+  };
+
+  g_interrupted = false;
+  std::signal(SIGINT, on_sigint);
+  int64_t steps_here = 0;
+  model.train();
+  for (; epoch < c.epochs; ++epoch) {
+    opt.options.lr = step_lr(c.lr, epoch, c.lr_step, c.lr_decay);
+    const std::vector<Variant> order = epoch_order(int64_t(d.train.size()), c.augment, Rng(uint64_t(c.seed), 2).split(uint64_t(epoch)));
+    const int64_t batches = int64_t(order.size()) / c.batch + (int64_t(order.size()) % c.batch > 1 ? 1 : 0);
+    Progress bar(batches, "batches");
+    LossValues last;
+    for (; position < batches; ++position, ++global_step) {
+      std::vector<MatrixX3d> V;
+      std::vector<MeshBatchItem> items;
+      const int64_t first = position * c.batch, end = std::min<int64_t>(int64_t(order.size()), first + c.batch);
+      for (int64_t k = first; k < end; ++k) {
+        Rng aug = Rng(uint64_t(c.seed), 3).split((uint64_t(epoch) << 32) | uint64_t(k));
+        V.push_back(c.augment ? augment_vertices(d.train[size_t(order[size_t(k)].sample)].V, order[size_t(k)], aug)
+                              : d.train[size_t(order[size_t(k)].sample)].V);
+      }
+      for (int64_t k = first; k < end; ++k) {
+        const size_t s = size_t(order[size_t(k)].sample);
+        items.push_back({&V[size_t(k - first)], &d.train[s].F, &d.train_topology[s]});
+      }
+      const LossTargets t = make_targets(items);
+      Rng uv = Rng(uint64_t(c.seed), 4).split(uint64_t(global_step));
+      const std::string where = "epoch " + std::to_string(epoch + 1) + ", batch " + std::to_string(position + 1);
+      last = checked_loss(model.forward(t.points, &uv), t, c, where);
+      const float total = last.total.item();
+      opt.zero_grad();
+      last.total.backward();
+      opt.step();
+      train_sums.add(last, total, int64_t(items.size()));
+      bar.update(position + 1, loss_text(train_sums, last) + "  " +
+                                   std::to_string(int(double(first + int64_t(items.size())) / bar.elapsed())) + " shapes/s",
+                 std::max<int64_t>(1, batches / 4));
+      ++steps_here;
+      if (g_interrupted || (c.stop_after_steps > 0 && steps_here >= c.stop_after_steps)) {
+        save(run / "last.safetensors", epoch, position + 1, global_step + 1);
+        std::fprintf(stderr, "\ninterrupted: saved %s; continue with: qloss train --resume %s\n",
+                     (run / "last.safetensors").c_str(), c.out.c_str());
+        std::signal(SIGINT, SIG_DFL);
+        return 130;
+      }
+    }
+    const LossSums test = evaluate(model, d, c);
+    const size_t terms = train_sums.sum.size() - 1;
+    char lr[32];
+    std::snprintf(lr, sizeof lr, "%.9g", opt.options.lr);
+    append(run / "metrics.csv", std::to_string(epoch + 1) + "," + lr + csv_values(train_sums, terms) +
+                                    (test.count > 0 ? csv_values(test, terms) : std::string(terms + 1, ',')) + "\n");
+    char timing[96];
+    std::snprintf(timing, sizeof timing, "%lld,%.3f,%.2f\n", (long long)epoch + 1, bar.elapsed(),
+                  train_sums.count / bar.elapsed());
+    append(run / "timing.csv", timing);
+    bar.finish("train " + loss_text(train_sums, last) + (test.count > 0 ? " | test " + loss_text(test, last) : ""));
+    const double score = test.count > 0 ? test.mean(0) : train_sums.mean(0);
+    const bool improved = score < best;
+    if (improved) best = score;
+    position = 0;
+    train_sums = LossSums();
+    save(run / "last.safetensors", epoch + 1, 0, global_step);
+    if (improved) save(run / "best.safetensors", epoch + 1, 0, global_step);
+  }
+  std::signal(SIGINT, SIG_DFL);
+  std::fprintf(stderr, "done: %s (metrics.csv, last.safetensors, best.safetensors)\n", c.out.c_str());
+  return 0;
+}
+
+}  // namespace qloss

@@ -1,0 +1,39 @@
+// trainer.h: the training loop of `qloss train` — the paper's (Adam, StepLR, augmentation, a test
+// evaluation every epoch), deterministic and resumable bit for bit.
+//
+// Every random draw is a function of (seed, what, epoch, position): model init Rng(seed, 1),
+// epoch order Rng(seed, 2).split(epoch), augmentation Rng(seed, 3).split(epoch << 32 | position),
+// decoder uv Rng(seed, 4).split(global step). A checkpoint therefore needs no RNG state: the
+// model, Adam's moments and step count, and where in the epoch it stopped.
+//
+// RUN_DIR holds config.json (every setting), metrics.csv (one row per epoch: lr and the mean train
+// and test loss per term — identical for identical runs), timing.csv (seconds per epoch, which
+// are not), last.safetensors and best.safetensors (lowest test loss; train loss without a test set).
+#pragma once
+#include <string>
+
+#include "losses/combined.h"
+#include "nn/autoencoder.h"
+
+namespace qloss {
+
+struct TrainConfig {
+  std::string data, out;
+  ModelConfig model;
+  LossWeights weights;
+  Reduction reduction = Reduction::PaperSum;
+  std::string init = "paper";  // paper | pytorch (nn/init.h)
+  int64_t epochs = 100, batch = 16, lr_step = 100, seed = 1, threads = 1;
+  double lr = 1e-3, lr_decay = 0.8, weight_decay = 0.0;
+  bool augment = false;
+  int64_t stop_after_steps = 0;  // testing: behave as if Ctrl-C came after this many steps (0: never)
+};
+
+// Runs (or continues, when RUN_DIR has a last checkpoint and `resume`) the training. Returns 0 when
+// all epochs are done, 130 when interrupted (a checkpoint was written first).
+int run_training(const TrainConfig& c, bool resume);
+
+std::string config_to_json(const TrainConfig& c);
+TrainConfig config_from_json(const std::string& text, const std::string& path);
+
+}  // namespace qloss
