@@ -26,7 +26,7 @@ Indices nearest_neighbours(const Tensor& P, const Tensor& Q) {
     for (int64_t job = begin; job < end; ++job) {
       const int64_t b = job / blocks, i0 = (job % blocks) * kBlock, n = std::min(kBlock, N - i0);
       float px[kBlock], py[kBlock], pz[kBlock], best[kBlock];
-      int64_t arg[kBlock];
+      int32_t arg[kBlock];
       for (int64_t t = 0; t < kBlock; ++t) {
         const float* pt = p + (b * N + i0 + std::min(t, n - 1)) * 3;  // pad a short block with its last point
         px[t] = pt[0], py[t] = pt[1], pz[t] = pt[2];
@@ -34,12 +34,14 @@ Indices nearest_neighbours(const Tensor& P, const Tensor& Q) {
         arg[t] = 0;
       }
       const float* qb = q + b * M * 3;
-      for (int64_t j = 0; j < M; ++j) {
+      for (int32_t j = 0; j < int32_t(M); ++j) {
         const float qx = qb[j * 3], qy = qb[j * 3 + 1], qz = qb[j * 3 + 2];
-        for (int64_t t = 0; t < kBlock; ++t) {
+        for (int64_t t = 0; t < kBlock; ++t) {  // branch-free, so it vectorises across the block
           const float dx = px[t] - qx, dy = py[t] - qy, dz = pz[t] - qz;
           const float d = dx * dx + dy * dy + dz * dz;
-          if (d < best[t]) best[t] = d, arg[t] = j;  // strict: ties keep the lowest j
+          const bool closer = d < best[t];  // strict: ties keep the lowest j
+          best[t] = closer ? d : best[t];
+          arg[t] = closer ? j : arg[t];
         }
       }
       for (int64_t t = 0; t < n; ++t) out.data[size_t(b * N + i0 + t)] = arg[t];

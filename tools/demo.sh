@@ -3,7 +3,7 @@
 # missing, build qloss, prepare the bundled synthetic dataset (64 CAD-like parts, data/README.md),
 # train the lite model with Chamfer + quadric loss, evaluate it with the paper's metrics, render
 # pictures, and print the path of a Markdown report. About 10 minutes on 2 cores.
-#   QLOSS_DEMO_EPOCHS=E   epochs to train (default 30)
+#   QLOSS_DEMO_EPOCHS=E   epochs to train (default 40)
 #   QLOSS_DEMO_DIR=dir    where everything goes (default runs/demo); a finished step is not redone,
 #                         an interrupted training continues where it stopped
 set -euo pipefail
@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 source tools/install_deps.sh
 qloss_install_deps
 
-epochs=${QLOSS_DEMO_EPOCHS:-30}
+epochs=${QLOSS_DEMO_EPOCHS:-40}
 dir=${QLOSS_DEMO_DIR:-runs/demo}
 jobs=$(nproc)
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
@@ -49,7 +49,9 @@ report="$dir/report.md"
   echo "# qloss demo report"
   echo
   echo "Lite DG-AtlasNet trained for $epochs epochs on the bundled synthetic dataset (64 parts,"
-  echo "train/test split by name hash) with Chamfer + quadric loss; settings in run/config.json."
+  echo "train/test split by name hash) with Chamfer + quadric loss, lr 1e-3; settings in run/config.json."
+  echo "This is a few minutes of CPU: the losses are still falling and the patches only roughly cover"
+  echo "the parts. The paper trains 500 epochs; continue with: $qloss train --resume $dir/run --epochs 500"
   echo
   sed -n '3,$p' "$dir/eval/eval.md"
   echo
