@@ -24,7 +24,7 @@ struct ModelConfig {
 
 // "paper": the paper's model, 44,327,618 parameters (k 20, widths 64-64-64-128, embedding 1024,
 // latent 1024, 25 patches, 2500 points). "lite": k 10, widths 32-32-32-64, embedding 256,
-// latent 128, 25 patches of 100 points — 0.6 M parameters, trains the bundled data in minutes.
+// latent 128, 25 patches of 100 points — 788,578 parameters, trains the bundled data in minutes.
 ModelConfig model_preset(const std::string& name);
 
 class Encoder : public Module {

@@ -22,7 +22,7 @@ static const char* kTrainUsage =
 static const char* kTrainHelp =
     "Train the DG-AtlasNet auto-encoder on a prepared dataset (qloss prep).\n\n%s\n\n"
     "  --data DIR          dataset folder: samples/, train.txt, test.txt\n"
-    "  --preset P          paper (the paper's model, 44.3 M parameters) or lite (0.6 M, minutes on a\n"
+    "  --preset P          paper (the paper's model, 44.3 M parameters) or lite (0.79 M, minutes on a\n"
     "                      laptop); default lite\n"
     "  --loss SPEC         weights of the terms chamfer, quadric, surface, normal, l1 (default\n"
     "                      chamfer=1,quadric=1); unnamed terms are 0\n"

@@ -25,7 +25,7 @@ TEST_CASE("model: the paper preset has the PyTorch model's parameter count and s
   CHECK(state[5].name == "encoder.0.bn1.weight");
   CHECK(state[9].name == "encoder.0.bn1.num_batches_tracked");
   CHECK(state.back().name == "decoder.24.bn3.num_batches_tracked");
-  CHECK(AutoEncoder(model_preset("lite")).parameter_count() < 1000000);
+  CHECK(AutoEncoder(model_preset("lite")).parameter_count() == 788578);
   CHECK_THROWS_WITH(model_preset("huge"), doctest::Contains("unknown model preset 'huge'"));
 }
 
