@@ -7,7 +7,6 @@
 #include "core/error.h"
 #include "core/ops.h"
 #include "core/parallel.h"
-#include "losses/surface.h"
 
 namespace qloss {
 

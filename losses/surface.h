@@ -20,7 +20,4 @@ Tensor surface_error(const Tensor& S, const Tensor& X, const std::vector<MeshTop
 
 Tensor surface_loss(const Tensor& S, const Tensor& X, const std::vector<MeshTopology>& meshes, Reduction reduction);
 
-// Throws unless there are B topologies, each over N vertices with valid indices; `what` names the loss.
-void check_topology(const std::vector<MeshTopology>& meshes, int64_t B, int64_t N, const char* what);
-
 }  // namespace qloss

@@ -37,4 +37,21 @@ void check_point_tensor(const Tensor& t, int64_t B, int64_t N, int64_t C, const 
   QLOSS_CHECK(t.size(0) > 0 && N > 0, what, " is empty (shape ", t.shape().str(), ")");
 }
 
+void check_topology(const std::vector<MeshTopology>& meshes, int64_t B, int64_t N, const char* what) {
+  QLOSS_CHECK(int64_t(meshes.size()) == B, what, ": ", meshes.size(), " meshes for a batch of ", B);
+  for (size_t b = 0; b < meshes.size(); ++b) {
+    const MeshTopology& m = meshes[b];
+    QLOSS_CHECK(m.vertex_count() == N && int64_t(m.ring_start.size()) == N + 1, what, ": mesh ", b, " has ",
+                m.vertex_count(), " vertices, the points have ", N);
+    for (int32_t v : m.faces) QLOSS_CHECK(v >= 0 && v < N, what, ": mesh ", b, " has a face index ", v, " out of range");
+    for (int32_t v : m.ring) QLOSS_CHECK(v >= 0 && v < N, what, ": mesh ", b, " has a neighbour index ", v, " out of range");
+    for (int32_t f : m.face_ids)
+      QLOSS_CHECK(f >= 0 && 3 * int64_t(f) < int64_t(m.faces.size()), what, ": mesh ", b, " has a face id ", f,
+                  " out of range");
+    for (int64_t t = 0; t < N; ++t)
+      QLOSS_CHECK(m.face_start[size_t(t) + 1] > m.face_start[size_t(t)], what, ": vertex ", t, " of mesh ", b,
+                  " has no incident face");
+  }
+}
+
 }  // namespace qloss

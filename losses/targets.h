@@ -39,6 +39,9 @@ enum class Reduction {
 
 Tensor reduce_points(const Tensor& errors, Reduction r);
 
+// Throws unless there are B topologies, each over N vertices with valid indices; `what` names the loss.
+void check_topology(const std::vector<MeshTopology>& meshes, int64_t B, int64_t N, const char* what);
+
 // Throws unless t is (B, N, C) with the given B (or any B when B < 0), N and C; `what` names it.
 void check_point_tensor(const Tensor& t, int64_t B, int64_t N, int64_t C, const char* what);
 

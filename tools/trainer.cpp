@@ -38,10 +38,10 @@ static std::string exact(double x) {
   return buf;
 }
 
-static double parse_exact(const std::map<std::string, std::string>& meta, const std::string& key) {
+static const std::string& metadata(const std::map<std::string, std::string>& meta, const std::string& key) {
   auto it = meta.find(key);
   QLOSS_CHECK(it != meta.end(), "checkpoint metadata has no '", key, "'");
-  return std::strtod(it->second.c_str(), nullptr);
+  return it->second;
 }
 
 // Running sums of loss values over the samples of an epoch: [total, term 0, term 1, ...].
@@ -167,11 +167,11 @@ int run_training(const TrainConfig& c, bool resume) {
   LossSums train_sums;
   if (resume) {
     const auto meta = load_checkpoint((run / "last.safetensors").string(), model, &opt);
-    epoch = int64_t(parse_exact(meta, "epoch"));
-    position = int64_t(parse_exact(meta, "position"));
-    global_step = int64_t(parse_exact(meta, "global_step"));
-    best = parse_exact(meta, "best");
-    train_sums = LossSums::decode(meta.at("train_sums"));
+    epoch = std::stoll(metadata(meta, "epoch"));
+    position = std::stoll(metadata(meta, "position"));
+    global_step = std::stoll(metadata(meta, "global_step"));
+    best = std::strtod(metadata(meta, "best").c_str(), nullptr);
+    train_sums = LossSums::decode(metadata(meta, "train_sums"));
     std::fprintf(stderr, "resuming %s at epoch %lld, batch %lld\n", c.out.c_str(), (long long)epoch + 1,
                  (long long)position + 1);
   } else {
