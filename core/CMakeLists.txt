@@ -4,6 +4,7 @@ add_library(qloss_core_base STATIC
   rng.cpp
   json.cpp
   safetensors.cpp
+  profile.cpp
 )
 target_link_libraries(qloss_core_base PUBLIC Eigen3::Eigen qloss_openmp)
 
