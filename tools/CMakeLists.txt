@@ -22,6 +22,7 @@ add_library(qloss_tools STATIC
   augment.cpp
   batch.cpp
   train_config.cpp
+  train_step.cpp
   trainer.cpp
   train.cpp
   trained_model.cpp

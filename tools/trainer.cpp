@@ -19,6 +19,7 @@
 #include "tools/batch.h"
 #include "tools/progress.h"
 #include "tools/sample.h"
+#include "tools/train_step.h"
 
 namespace qloss {
 
@@ -89,15 +90,6 @@ static Data load_data(const TrainConfig& c) {
   return d;
 }
 
-// The loss of one forward pass; throws naming the step and the term if anything is not finite.
-static LossValues checked_loss(const Tensor& Y, const LossTargets& t, const TrainConfig& c, const std::string& where) {
-  LossValues v = combined_loss(Y, t, c.weights, c.reduction);
-  for (auto& [name, value] : v.terms)
-    QLOSS_CHECK(std::isfinite(value), where, ": the ", name, " loss is ", value,
-                " — training stopped; the last checkpoint is the last good state");
-  return v;
-}
-
 static LossSums evaluate(AutoEncoder& model, const Data& d, const TrainConfig& c) {
   LossSums sums;
   model.eval();
@@ -107,7 +99,7 @@ static LossSums evaluate(AutoEncoder& model, const Data& d, const TrainConfig& c
     for (size_t j = i; j < std::min(d.test.size(), i + size_t(c.batch)); ++j)
       items.push_back({&d.test[j].V, &d.test[j].F, &d.test_topology[j]});
     const LossTargets t = make_targets(items);
-    const LossValues v = checked_loss(model.forward(t.points, nullptr), t, c, "test evaluation");
+    const LossValues v = checked_loss(model.forward(t.points, nullptr), t, c.weights, c.reduction, "test evaluation");
     sums.add(v, v.total.item(), int64_t(items.size()));
   }
   model.train();
@@ -213,11 +205,8 @@ int run_training(const TrainConfig& c, bool resume) {
       const LossTargets t = make_targets(items);
       Rng uv = Rng(uint64_t(c.seed), 4).split(uint64_t(global_step));
       const std::string where = "epoch " + std::to_string(epoch + 1) + ", batch " + std::to_string(position + 1);
-      last = checked_loss(model.forward(t.points, &uv), t, c, where);
+      last = train_step(model, opt, t, uv, c.weights, c.reduction, where);
       const float total = last.total.item();
-      opt.zero_grad();
-      last.total.backward();
-      opt.step();
       train_sums.add(last, total, int64_t(items.size()));
       bar.update(position + 1, loss_text(train_sums, last) + "  " +
                                    std::to_string(int(double(first + int64_t(items.size())) / bar.elapsed())) + " shapes/s",
