@@ -9,52 +9,49 @@
 
 #include "core/autograd.h"
 #include "core/error.h"
+#include "core/gemm.h"
 #include "core/ops.h"
 #include "core/parallel.h"
 
 namespace qloss {
 
 using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-using ConstMap = Eigen::Map<const RowMatrix>;
-using Map = Eigen::Map<RowMatrix>;
+using Stride = Eigen::OuterStride<>;
+using ConstMap = Eigen::Map<const RowMatrix, 0, Stride>;
+using Map = Eigen::Map<RowMatrix, 0, Stride>;
 
 static constexpr int64_t kTileRows = 64, kTileCols = 256;
 
-// A batch of products C_b += op(A_b) op(B_b), with op(X) = Xᵀ when the flag is set; A_b is M x K
-// after op, B_b is K x N after op, C_b is M x N. Operand b starts at X + b * stride_X (a stride of 0
-// shares the operand). With sum_batches, C is one matrix that receives the sum over b in order.
-struct Gemm {
-  bool trans_a = false, trans_b = false;
-  int64_t M = 0, N = 0, K = 0, batches = 1;
-  int64_t stride_a = 0, stride_b = 0, stride_c = 0;
-  bool sum_batches = false;
-
-  void run(const float* A, const float* B, float* C) const {
-    const int64_t tm = (M + kTileRows - 1) / kTileRows, tn = (N + kTileCols - 1) / kTileCols;
-    const int64_t tiles = tm * tn, jobs = sum_batches ? tiles : tiles * batches;
-    parallel_for(jobs, 1, [&](int64_t begin, int64_t end) {
-      for (int64_t job = begin; job < end; ++job) {
-        const int64_t tile = job % tiles, first = sum_batches ? 0 : job / tiles;
-        const int64_t last = sum_batches ? batches : first + 1;
-        const int64_t i0 = (tile / tn) * kTileRows, j0 = (tile % tn) * kTileCols;
-        const int64_t mi = std::min(kTileRows, M - i0), nj = std::min(kTileCols, N - j0);
-        for (int64_t b = first; b < last; ++b) {
-          Map c(C + (sum_batches ? 0 : b * stride_c), M, N);
-          const float *a = A + b * stride_a, *bb = B + b * stride_b;
-          auto block = c.block(i0, j0, mi, nj);
-          if (!trans_a && !trans_b)
-            block.noalias() += ConstMap(a, M, K).middleRows(i0, mi) * ConstMap(bb, K, N).middleCols(j0, nj);
-          else if (trans_a && !trans_b)
-            block.noalias() += ConstMap(a, K, M).middleCols(i0, mi).transpose() * ConstMap(bb, K, N).middleCols(j0, nj);
-          else if (!trans_a && trans_b)
-            block.noalias() += ConstMap(a, M, K).middleRows(i0, mi) * ConstMap(bb, N, K).middleRows(j0, nj).transpose();
-          else
-            block.noalias() += ConstMap(a, K, M).middleCols(i0, mi).transpose() * ConstMap(bb, N, K).middleRows(j0, nj).transpose();
-        }
+void Gemm::run(const float* A, const float* B, float* C) const {
+  if (M <= 0 || N <= 0) return;
+  const int64_t ra = trans_a ? K : M, ca = trans_a ? M : K, rb = trans_b ? N : K, cb = trans_b ? K : N;
+  const int64_t la = lda ? lda : ca, lb = ldb ? ldb : cb, lc = ldc ? ldc : N;
+  const int64_t tm = (M + kTileRows - 1) / kTileRows, tn = (N + kTileCols - 1) / kTileCols;
+  const int64_t tiles = tm * tn, jobs = sum_batches ? tiles : tiles * batches;
+  parallel_for(jobs, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t job = begin; job < end; ++job) {
+      const int64_t tile = job % tiles, first = sum_batches ? 0 : job / tiles;
+      const int64_t last = sum_batches ? batches : first + 1;
+      const int64_t i0 = (tile / tn) * kTileRows, j0 = (tile % tn) * kTileCols;
+      const int64_t mi = std::min(kTileRows, M - i0), nj = std::min(kTileCols, N - j0);
+      for (int64_t b = first; b < last; ++b) {
+        Map c(C + (sum_batches ? 0 : b * stride_c), M, N, Stride(lc));
+        auto block = c.block(i0, j0, mi, nj);
+        if (!accumulate && b == first) block.setZero();
+        if (K <= 0) continue;
+        const ConstMap a(A + b * stride_a, ra, ca, Stride(la)), bb(B + b * stride_b, rb, cb, Stride(lb));
+        if (!trans_a && !trans_b)
+          block.noalias() += a.middleRows(i0, mi) * bb.middleCols(j0, nj);
+        else if (trans_a && !trans_b)
+          block.noalias() += a.middleCols(i0, mi).transpose() * bb.middleCols(j0, nj);
+        else if (!trans_a && trans_b)
+          block.noalias() += a.middleRows(i0, mi) * bb.middleRows(j0, nj).transpose();
+        else
+          block.noalias() += a.middleCols(i0, mi).transpose() * bb.middleRows(j0, nj).transpose();
       }
-    });
-  }
-};
+    }
+  });
+}
 
 Tensor matmul(const Tensor& a, const Tensor& b) {
   const Shape &sa = a.shape(), &sb = b.shape();
@@ -74,17 +71,20 @@ Tensor matmul(const Tensor& a, const Tensor& b) {
 
   Shape out = sa.rank == 3 ? Shape{sa[0], sa[1], N} : (sb.rank == 3 ? Shape{batches, M, N} : Shape{M, N});
   Tensor y = empty_like_shape(out);
-  Gemm fwd{false, false, M, N, K, batches, shared_a ? 0 : M * K, shared_b ? 0 : K * N, M * N, false};
+  Gemm fwd{.M = M, .N = N, .K = K, .batches = batches, .stride_a = shared_a ? 0 : M * K,
+           .stride_b = shared_b ? 0 : K * N, .stride_c = M * N};
   fwd.run(a.data(), b.data(), y.data());
 
   record(y, "matmul", {a, b}, [a, b, M, N, K, batches, shared_a, shared_b](TensorImpl& out) {
     const float* g = out.grad.data();
     if (float* ga = grad_or_null(a)) {  // dA = dC Bᵀ
-      Gemm d{false, true, M, K, N, batches, M * N, shared_b ? 0 : K * N, shared_a ? 0 : M * K, shared_a};
+      Gemm d{.trans_b = true, .M = M, .N = K, .K = N, .batches = batches, .stride_a = M * N,
+             .stride_b = shared_b ? 0 : K * N, .stride_c = shared_a ? 0 : M * K, .sum_batches = shared_a};
       d.run(g, b.data(), ga);
     }
     if (float* gb = grad_or_null(b)) {  // dB = Aᵀ dC
-      Gemm d{true, false, K, N, M, batches, shared_a ? 0 : M * K, M * N, shared_b ? 0 : K * N, shared_b};
+      Gemm d{.trans_a = true, .M = K, .N = N, .K = M, .batches = batches, .stride_a = shared_a ? 0 : M * K,
+             .stride_b = M * N, .stride_c = shared_b ? 0 : K * N, .sum_batches = shared_b};
       d.run(a.data(), g, gb);
     }
   });

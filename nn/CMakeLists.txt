@@ -7,6 +7,7 @@ add_library(qloss_nn STATIC
   adam.cpp
   checkpoint.cpp
   knn.cpp
+  edge_conv.cpp
   dgcnn.cpp
   atlasnet.cpp
   autoencoder.cpp

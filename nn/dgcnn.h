@@ -5,7 +5,8 @@
 //   e_ij = [f_i, f_j − f_i] (2D channels) for the k neighbours j of i      (B, 2D, N, k)
 //   h_i  = max over j of LeakyReLU_0.2(BN2d(W e_ij))                        (B, C, N), W = 1x1 conv, no bias
 // with C = 64, 64, 64, 128 (paper); then concat (320) -> 1x1 conv to 1024 + BN + LeakyReLU_0.2,
-// max over points -> (B, 1024). Names as the paper code: conv1..conv5, bn1..bn5.
+// max over points -> (B, 1024). Names as the paper code: conv1..conv5, bn1..bn5. Each EdgeConv
+// layer and the head run as one fused op (nn/edge_conv.h).
 #pragma once
 #include <array>
 #include <memory>
@@ -15,9 +16,6 @@
 #include "nn/layers.h"
 
 namespace qloss {
-
-// One EdgeConv layer's forward on feat (B, N, D) with given neighbours (B, N, k) -> (B, C, N).
-Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn);
 
 class DGCNNEncoder : public Module {
  public:

@@ -1,4 +1,4 @@
-// knn.cpp: blocked distance rows by GEMM, then a partial selection per row.
+// knn.cpp: blocked distance rows by GEMM, then a one-pass selection of the k closest per row.
 #include "nn/knn.h"
 
 #include <Eigen/Core>
@@ -30,7 +30,8 @@ Indices knn(const Tensor& feat, int64_t k) {
   const int64_t blocks = (N + kRows - 1) / kRows;
   parallel_for(B * blocks, 1, [&](int64_t begin, int64_t end) {
     RowMatrix dist;
-    std::vector<int32_t> order(static_cast<size_t>(N));
+    std::vector<int32_t> order(static_cast<size_t>(k));
+    std::vector<float> best(static_cast<size_t>(k));
     for (int64_t job = begin; job < end; ++job) {
       const int64_t b = job / blocks, i0 = (job % blocks) * kRows, rows = std::min(kRows, N - i0);
       Eigen::Map<const RowMatrix> F(feat.data() + b * N * D, N, D);
@@ -40,9 +41,21 @@ Indices knn(const Tensor& feat, int64_t k) {
         float* d = dist.data() + r * N;
         const float si = sqb[i0 + r];
         for (int64_t j = 0; j < N; ++j) d[j] = si - 2.0f * d[j] + sqb[j];
-        for (int64_t j = 0; j < N; ++j) order[size_t(j)] = int32_t(j);
-        auto closer = [d](int32_t a, int32_t c) { return d[a] < d[c] || (d[a] == d[c] && a < c); };
-        std::partial_sort(order.begin(), order.begin() + k, order.end(), closer);
+        // One pass keeping the k best so far sorted by (distance, index): a later point enters only
+        // when strictly closer than the current k-th, so equal distances keep the lower index.
+        int64_t held = 0;
+        for (int64_t j = 0; j < N; ++j) {
+          const float dj = d[j];
+          if (held == k && !(dj < best[size_t(k - 1)])) continue;
+          int64_t at = held < k ? held++ : k - 1;
+          while (at > 0 && dj < best[size_t(at - 1)]) {
+            best[size_t(at)] = best[size_t(at - 1)];
+            order[size_t(at)] = order[size_t(at - 1)];
+            --at;
+          }
+          best[size_t(at)] = dj;
+          order[size_t(at)] = int32_t(j);
+        }
         int64_t* o = out.data.data() + ((b * N) + i0 + r) * k;
         for (int64_t j = 0; j < k; ++j) o[j] = order[size_t(j)];
       }

@@ -1,0 +1,26 @@
+// gemm.h: the one matrix-product kernel — C (+)= op(A) op(B) on row-major float blocks.
+//
+// op(X) = Xᵀ when the flag is set; op(A) is M x K, op(B) is K x N, C is M x N. Each operand is
+// stored row-major with a leading dimension (the distance between rows as stored; 0 = packed),
+// so a block of a larger matrix (some columns of a weight, say) is used in place. Batched: operand
+// b starts at X + b * stride_X (stride 0 shares it); with sum_batches C is one matrix receiving the
+// sum over b, in order. C is cut into fixed 64 x 256 tiles, one thread per tile, each tile summing
+// its K terms in the same order, so the result does not depend on the thread count. Products are
+// Eigen's (single-threaded inside a tile: EIGEN_DONT_PARALLELIZE).
+#pragma once
+#include <cstdint>
+
+namespace qloss {
+
+struct Gemm {
+  bool trans_a = false, trans_b = false;
+  int64_t M = 0, N = 0, K = 0;
+  int64_t batches = 1, stride_a = 0, stride_b = 0, stride_c = 0;
+  bool sum_batches = false;
+  int64_t lda = 0, ldb = 0, ldc = 0;  // 0: packed (the stored row length)
+  bool accumulate = true;             // false: C = product (C's old values are ignored)
+
+  void run(const float* A, const float* B, float* C) const;
+};
+
+}  // namespace qloss

@@ -1,0 +1,394 @@
+// edge_conv.cpp: fused EdgeConv and the encoder head, forward next to backward (see edge_conv.h).
+#include "nn/edge_conv.h"
+
+#include <cmath>
+#include <memory>
+
+#include "core/autograd.h"
+#include "core/error.h"
+#include "core/gemm.h"
+#include "core/ops.h"
+#include "core/parallel.h"
+
+namespace qloss {
+
+static constexpr int64_t kRowGrain = 16;  // rows (points) per parallel chunk
+
+// Per-channel sums over `rows` rows: body(row, acc) adds row's contribution to acc[0, width).
+// Rows are cut into fixed chunks whose partials are combined in chunk order (deterministic).
+template <class Body>
+static std::vector<double> channel_sums(int64_t rows, int64_t width, Body&& body) {
+  const int64_t chunks = chunk_count(rows, kRowGrain);
+  std::vector<double> partial(size_t(chunks * width), 0.0), total(size_t(width), 0.0);
+  parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+    double* acc = partial.data() + (r0 / kRowGrain) * width;
+    for (int64_t r = r0; r < r1; ++r) body(r, acc);
+  });
+  for (int64_t ch = 0; ch < chunks; ++ch)
+    for (int64_t c = 0; c < width; ++c) total[size_t(c)] += partial[size_t(ch * width + c)];
+  return total;
+}
+
+// The BN layer's per-channel affine for this forward: v = y · scale + shift, as batch_norm computes
+// it, from the batch statistics (training: the running statistics are updated as batch_norm does)
+// or from the running statistics (eval).
+struct BnTerms {
+  std::vector<double> mean, rstd;
+  std::vector<float> scale, shift;
+  bool training = false;
+  double n = 0.0;  // values per channel
+};
+
+// sum[c] = Σ y and, after `centred`, Σ (y − mean)²: the two passes of batch_norm's statistics.
+template <class Sum, class Centred>
+static BnTerms bn_terms(BatchNorm& bn, int64_t n, Sum&& sum, Centred&& centred) {
+  const int64_t C = bn.channels;
+  BnTerms t{std::vector<double>(size_t(C)), std::vector<double>(size_t(C)), std::vector<float>(size_t(C)),
+            std::vector<float>(size_t(C)), bn.is_training(), double(n)};
+  float *rm = bn.running_mean.data(), *rv = bn.running_var.data();
+  const float *w = bn.weight.data(), *b = bn.bias.data();
+  std::vector<double> var(static_cast<size_t>(C));
+  if (t.training) {
+    QLOSS_CHECK(n > 1, "batch_norm: training needs more than one value per channel");
+    ++bn.num_batches_tracked;
+    const std::vector<double> s = sum();
+    for (int64_t c = 0; c < C; ++c) t.mean[size_t(c)] = s[size_t(c)] / double(n);
+    const std::vector<double> ss = centred(t.mean);
+    for (int64_t c = 0; c < C; ++c) {
+      var[size_t(c)] = ss[size_t(c)] / double(n);
+      rm[c] = float((1.0 - bn.momentum) * rm[c] + bn.momentum * t.mean[size_t(c)]);
+      rv[c] = float((1.0 - bn.momentum) * rv[c] + bn.momentum * var[size_t(c)] * double(n) / double(n - 1));
+    }
+  } else {
+    for (int64_t c = 0; c < C; ++c) t.mean[size_t(c)] = rm[c], var[size_t(c)] = rv[c];
+  }
+  for (int64_t c = 0; c < C; ++c) {
+    const double rstd = 1.0 / std::sqrt(var[size_t(c)] + double(bn.eps));
+    t.rstd[size_t(c)] = rstd;
+    t.scale[size_t(c)] = float(rstd * w[c]);
+    t.shift[size_t(c)] = float(b[c] - t.mean[size_t(c)] * rstd * w[c]);
+  }
+  return t;
+}
+
+// The BN backward's per-channel coefficients, dy = k (g − mg − x̂ mgx), from sums = [Σ g | Σ g x̂];
+// also accumulates dγ = Σ g x̂ and dβ = Σ g.
+struct BnGrad {
+  std::vector<double> k, mg, mgx;
+};
+
+static BnGrad bn_grad(const BnTerms& t, const std::vector<double>& sums, const Tensor& gamma, float* ggamma,
+                      float* gbeta) {
+  const size_t C = t.mean.size();
+  BnGrad d{std::vector<double>(C), std::vector<double>(C), std::vector<double>(C)};
+  for (size_t c = 0; c < C; ++c) {
+    if (gbeta) gbeta[c] += float(sums[c]);
+    if (ggamma) ggamma[c] += float(sums[C + c]);
+    d.k[c] = double(gamma.data()[c]) * t.rstd[c];
+    d.mg[c] = t.training ? sums[c] / t.n : 0.0;
+    d.mgx[c] = t.training ? sums[C + c] / t.n : 0.0;
+  }
+  return d;
+}
+
+static float leaky(float v, float slope) { return v > 0.0f ? v : v * slope; }
+
+// One edge's activation, leaky(BN(P_i + Q_j)), with one explicit rounding order (fma) so that the
+// forward and the backward's argmax search compute the same bits.
+static inline float edge_value(float p, float q, float scale, float shift, float slope) {
+  return leaky(std::fma(p + q, scale, shift), slope);
+}
+
+// A per-thread scratch row of at least n floats.
+static float* scratch(int64_t n) {
+  thread_local std::vector<float> buffer;
+  if (int64_t(buffer.size()) < n) buffer.resize(size_t(n));
+  return buffer.data();
+}
+static bool takes_max(float v, float best) { return v > best || (std::isnan(v) && !std::isnan(best)); }
+
+Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn, float slope) {
+  QLOSS_CHECK(feat.rank() == 3, "edge_conv: features of shape ", feat.shape().str(), ", expected [B, N, D]");
+  const int64_t B = feat.size(0), N = feat.size(1), D = feat.size(2), C = conv.out_channels;
+  QLOSS_CHECK(neighbours.shape.rank == 3 && neighbours.shape[0] == B && neighbours.shape[1] == N,
+              "edge_conv: neighbours of shape ", neighbours.shape.str(), " for features ", feat.shape().str());
+  const int64_t k = neighbours.shape[2], rows = B * N;
+  QLOSS_CHECK(k >= 1 && k <= 65535, "edge_conv: k = ", k, " must be in [1, 65535]");
+  QLOSS_CHECK(conv.in_channels == 2 * D && !conv.bias.defined() && bn.channels == C, "edge_conv: a conv ",
+              conv.weight.shape().str(), " and BN of ", bn.channels, " channels do not fit features of ", D,
+              " channels (the conv must be 2D -> C without bias)");
+  auto nbr = std::make_shared<std::vector<int32_t>>(size_t(rows * k));
+  for (int64_t e = 0; e < rows * k; ++e) {
+    const int64_t j = neighbours.data[size_t(e)];
+    QLOSS_CHECK(j >= 0 && j < N, "edge_conv: neighbour index ", j, " out of range [0, ", N, ")");
+    (*nbr)[size_t(e)] = int32_t((e / (N * k)) * N + j);
+  }
+
+  // wcat (2C, D): rows [0, C) = W1 − W2 (applied to f_i), rows [C, 2C) = W2 (applied to f_j).
+  auto wcat = std::make_shared<std::vector<float>>(size_t(2 * C * D));
+  const float* w = conv.weight.data();
+  for (int64_t c = 0; c < C; ++c)
+    for (int64_t d = 0; d < D; ++d) {
+      (*wcat)[size_t(c * D + d)] = w[c * 2 * D + d] - w[c * 2 * D + D + d];
+      (*wcat)[size_t((C + c) * D + d)] = w[c * 2 * D + D + d];
+    }
+  // pq (B N, 2C): row r = [P_r | Q_r].
+  auto pq = std::make_shared<std::vector<float>>(size_t(rows * 2 * C));
+  Gemm{.trans_b = true, .M = rows, .N = 2 * C, .K = D, .accumulate = false}.run(feat.data(), wcat->data(), pq->data());
+  const float* PQ = pq->data();
+  const int32_t* NB = nbr->data();
+
+  const BnTerms t = bn_terms(
+      bn, rows * k,
+      [&] {
+        return channel_sums(rows, C, [&](int64_t r, double* acc) {
+          const float* p = PQ + r * 2 * C;
+          float* row = scratch(C);
+          std::fill(row, row + C, 0.0f);
+          for (int64_t j = 0; j < k; ++j) {
+            const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
+            for (int64_t c = 0; c < C; ++c) row[c] += p[c] + q[c];
+          }
+          for (int64_t c = 0; c < C; ++c) acc[c] += row[c];
+        });
+      },
+      [&](const std::vector<double>& mean) {
+        std::vector<float> m(mean.begin(), mean.end());
+        return channel_sums(rows, C, [&](int64_t r, double* acc) {
+          const float* p = PQ + r * 2 * C;
+          float* row = scratch(C);
+          std::fill(row, row + C, 0.0f);
+          for (int64_t j = 0; j < k; ++j) {
+            const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
+            for (int64_t c = 0; c < C; ++c) {
+              const float d = p[c] + q[c] - m[size_t(c)];
+              row[c] += d * d;
+            }
+          }
+          for (int64_t c = 0; c < C; ++c) acc[c] += row[c];
+        });
+      });
+
+  // h_rc = max over j of leaky(BN(P_r + Q_j)), NaN winning as in max(). The backward finds the
+  // argmax again (the first j reaching the maximum) instead of storing it.
+  Tensor h = empty_like_shape({B, N, C});
+  float* H = h.data();
+  parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+    const float *scale = t.scale.data(), *shift = t.shift.data();
+    for (int64_t r = r0; r < r1; ++r) {
+      const float* p = PQ + r * 2 * C;
+      float* best = H + r * C;
+      const float* q0 = PQ + int64_t(NB[r * k]) * 2 * C + C;
+      for (int64_t c = 0; c < C; ++c) best[c] = edge_value(p[c], q0[c], scale[c], shift[c], slope);
+      for (int64_t j = 1; j < k; ++j) {
+        const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
+        for (int64_t c = 0; c < C; ++c) {
+          const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
+          best[c] = (v > best[c] || v != v) ? v : best[c];
+        }
+      }
+    }
+  });
+
+  const Tensor weight = conv.weight, gamma = bn.weight, beta = bn.bias;
+  record(h, "edge_conv", {feat, weight, gamma, beta},
+         [feat, weight, gamma, beta, pq, wcat, nbr, t, B, N, D, C, k, rows, slope](TensorImpl& out) {
+           const float *g = out.grad.data(), *H = out.data.data();
+           const float* PQ = pq->data();
+           const int32_t* NB = nbr->data();
+           // A[r, c]: the first neighbour slot whose value is the output (NaN: the first NaN).
+           std::vector<uint16_t> arg(size_t(rows * C));
+           uint16_t* A = arg.data();
+           parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+             std::vector<uint8_t> found(static_cast<size_t>(C));
+             for (int64_t r = r0; r < r1; ++r) {
+               const float* p = PQ + r * 2 * C;
+               std::fill(found.begin(), found.end(), uint8_t(0));
+               for (int64_t j = 0; j < k; ++j) {
+                 const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
+                 for (int64_t c = 0; c < C; ++c) {
+                   const float v = edge_value(p[c], q[c], t.scale[size_t(c)], t.shift[size_t(c)], slope), h = H[r * C + c];
+                   if (!found[size_t(c)] && (v == h || (v != v && h != h))) found[size_t(c)] = 1, A[r * C + c] = uint16_t(j);
+                 }
+               }
+             }
+           });
+           float *gf = grad_or_null(feat), *gw = grad_or_null(weight);
+           // dv = dL/d(BN output) at the argmax edge of each (r, c); sums = [Σ dv | Σ dv x̂].
+           std::vector<float> dv(size_t(rows * C));
+           const std::vector<double> sums = channel_sums(rows, 2 * C, [&](int64_t r, double* acc) {
+             const float* p = PQ + r * 2 * C;
+             for (int64_t c = 0; c < C; ++c) {
+               const float y = p[c] + PQ[int64_t(NB[r * k + A[r * C + c]]) * 2 * C + C + c];
+               const float v = std::fma(y, t.scale[size_t(c)], t.shift[size_t(c)]);
+               const float d = g[r * C + c] * (v > 0.0f ? 1.0f : slope);
+               dv[size_t(r * C + c)] = d;
+               acc[c] += d;
+               acc[C + c] += double(d) * ((double(y) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
+             }
+           });
+           const BnGrad bg = bn_grad(t, sums, gamma, grad_or_null(gamma), grad_or_null(beta));
+           if (!gf && !gw) return;
+
+           // Per target point j: cnt_j incoming edges, G_j = Σ dv routed to j, SP_j = Σ_{i→j} P_i.
+           // One task per (shape, block of 16 channels) walks all edges in order: no write conflicts.
+           const int64_t blocks = (C + 15) / 16;
+           std::vector<double> G(size_t(rows * C), 0.0), SP(size_t(rows * C), 0.0);
+           std::vector<int32_t> cnt(size_t(rows), 0);
+           for (int64_t e = 0; e < rows * k; ++e) ++cnt[size_t(NB[e])];
+           parallel_for(B * blocks, 1, [&](int64_t t0, int64_t t1) {
+             for (int64_t task = t0; task < t1; ++task) {
+               const int64_t b = task / blocks, c0 = (task % blocks) * 16, c1 = std::min(C, c0 + 16);
+               for (int64_t r = b * N; r < (b + 1) * N; ++r) {
+                 const float* p = PQ + r * 2 * C;
+                 for (int64_t j = 0; j < k; ++j) {
+                   double* sp = SP.data() + int64_t(NB[r * k + j]) * C;
+                   for (int64_t c = c0; c < c1; ++c) sp[c] += p[c];
+                 }
+                 for (int64_t c = c0; c < c1; ++c) G[size_t(int64_t(NB[r * k + A[r * C + c]]) * C + c)] += dv[size_t(r * C + c)];
+               }
+             }
+           });
+           // dP_r = k (dv_r − k mg − mgx rstd (k (P_r − mean) + Σ_j Q_j)),
+           // dQ_j = k (G_j − cnt_j mg − mgx rstd (SP_j + cnt_j (Q_j − mean))).
+           std::vector<float> dpq(size_t(rows * 2 * C));
+           parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+             std::vector<double> sq(static_cast<size_t>(C));
+             for (int64_t r = r0; r < r1; ++r) {
+               const float* p = PQ + r * 2 * C;
+               std::fill(sq.begin(), sq.end(), 0.0);
+               for (int64_t j = 0; j < k; ++j) {
+                 const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
+                 for (int64_t c = 0; c < C; ++c) sq[size_t(c)] += q[c];
+               }
+               const double kk = double(k), nj = double(cnt[size_t(r)]);
+               for (int64_t c = 0; c < C; ++c) {
+                 const size_t cc = size_t(c);
+                 const double m = t.mean[cc], rs = t.rstd[cc];
+                 dpq[size_t(r * 2 * C + c)] = float(
+                     bg.k[cc] * (dv[size_t(r * C + c)] - kk * bg.mg[cc] - bg.mgx[cc] * rs * (kk * (p[c] - m) + sq[cc])));
+                 dpq[size_t(r * 2 * C + C + c)] =
+                     float(bg.k[cc] * (G[size_t(r * C + c)] - nj * bg.mg[cc] -
+                                       bg.mgx[cc] * rs * (SP[size_t(r * C + c)] + nj * (p[C + c] - m))));
+               }
+             }
+           });
+           if (gw) {  // d wcat = dpqᵀ f;  dW1 = d(W1 − W2),  dW2 = dW2' − d(W1 − W2)
+             std::vector<float> dw(size_t(2 * C * D));
+             Gemm{.trans_a = true, .M = 2 * C, .N = D, .K = rows, .accumulate = false}.run(dpq.data(), feat.data(),
+                                                                                          dw.data());
+             for (int64_t c = 0; c < C; ++c)
+               for (int64_t d = 0; d < D; ++d) {
+                 const float da = dw[size_t(c * D + d)], db = dw[size_t((C + c) * D + d)];
+                 gw[c * 2 * D + d] += da;
+                 gw[c * 2 * D + D + d] += db - da;
+               }
+           }
+           if (gf) Gemm{.M = rows, .N = D, .K = 2 * C}.run(dpq.data(), wcat->data(), gf);  // df = dpq wcat
+         });
+  return h;
+}
+
+Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope) {
+  QLOSS_CHECK(x.rank() == 3, "conv_bn_lrelu_max: input of shape ", x.shape().str(), ", expected [B, N, D]");
+  const int64_t B = x.size(0), N = x.size(1), D = x.size(2), C = conv.out_channels, rows = B * N;
+  QLOSS_CHECK(conv.in_channels == D && !conv.bias.defined() && bn.channels == C, "conv_bn_lrelu_max: a conv ",
+              conv.weight.shape().str(), " and BN of ", bn.channels, " channels do not fit input ", x.shape().str());
+  QLOSS_CHECK(N >= 1, "conv_bn_lrelu_max: no points");
+  // y (B N, C) = x Wᵀ, kept for the backward.
+  auto y = std::make_shared<std::vector<float>>(size_t(rows * C));
+  Gemm{.trans_b = true, .M = rows, .N = C, .K = D, .accumulate = false}.run(x.data(), conv.weight.data(), y->data());
+  const float* Y = y->data();
+  const BnTerms t = bn_terms(
+      bn, rows,
+      [&] {
+        return channel_sums(rows, C, [&](int64_t r, double* acc) {
+          for (int64_t c = 0; c < C; ++c) acc[c] += Y[r * C + c];
+        });
+      },
+      [&](const std::vector<double>& mean) {
+        return channel_sums(rows, C, [&](int64_t r, double* acc) {
+          for (int64_t c = 0; c < C; ++c) {
+            const double d = Y[r * C + c] - mean[size_t(c)];
+            acc[c] += d * d;
+          }
+        });
+      });
+
+  // out_bc = max over points of leaky(BN(y)); one task per (shape, block of 256 channels).
+  Tensor out = empty_like_shape({B, C});
+  auto arg = std::make_shared<std::vector<int32_t>>(size_t(B * C));
+  const int64_t blocks = (C + 255) / 256;
+  parallel_for(B * blocks, 1, [&](int64_t t0, int64_t t1) {
+    for (int64_t task = t0; task < t1; ++task) {
+      const int64_t b = task / blocks, c0 = (task % blocks) * 256, c1 = std::min(C, c0 + 256);
+      float* best = out.data() + b * C;
+      int32_t* a = arg->data() + b * C;
+      for (int64_t i = 0; i < N; ++i) {
+        const float* yr = Y + (b * N + i) * C;
+        for (int64_t c = c0; c < c1; ++c) {
+          const float v = leaky(yr[c] * t.scale[size_t(c)] + t.shift[size_t(c)], slope);
+          if (i == 0 || takes_max(v, best[c])) best[c] = v, a[c] = int32_t(i);
+        }
+      }
+    }
+  });
+
+  const Tensor weight = conv.weight, gamma = bn.weight, beta = bn.bias;
+  record(out, "conv_bn_lrelu_max", {x, weight, gamma, beta},
+         [x, weight, gamma, beta, y, arg, t, B, N, D, C, rows, slope](TensorImpl& o) {
+           const float *g = o.grad.data(), *Y = y->data();
+           const int32_t* A = arg->data();
+           float *gx = grad_or_null(x), *gw = grad_or_null(weight);
+           std::vector<double> sums(size_t(2 * C), 0.0);
+           std::vector<float> dv(size_t(B * C));
+           for (int64_t b = 0; b < B; ++b)
+             for (int64_t c = 0; c < C; ++c) {
+               const float yv = Y[(b * N + A[b * C + c]) * C + c];
+               const float v = yv * t.scale[size_t(c)] + t.shift[size_t(c)];
+               const float d = g[b * C + c] * (v > 0.0f ? 1.0f : slope);
+               dv[size_t(b * C + c)] = d;
+               sums[size_t(c)] += d;
+               sums[size_t(C + c)] += double(d) * ((double(yv) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
+             }
+           const BnGrad bg = bn_grad(t, sums, gamma, grad_or_null(gamma), grad_or_null(beta));
+           if (!gx && !gw) return;
+           // dy = k (g − mg − x̂ mgx) for every point, g nonzero only at the argmax.
+           std::vector<float> dy(size_t(rows * C));
+           parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+             for (int64_t r = r0; r < r1; ++r) {
+               const int64_t b = r / N, i = r % N;
+               for (int64_t c = 0; c < C; ++c) {
+                 const size_t cc = size_t(c);
+                 const double gi = A[b * C + c] == i ? double(dv[size_t(b * C + c)]) : 0.0;
+                 const double xh = (double(Y[r * C + c]) - t.mean[cc]) * t.rstd[cc];
+                 dy[size_t(r * C + c)] = float(bg.k[cc] * (gi - bg.mg[cc] - xh * bg.mgx[cc]));
+               }
+             }
+           });
+           if (gw) Gemm{.trans_a = true, .M = C, .N = D, .K = rows}.run(dy.data(), x.data(), gw);  // dW += dyᵀ x
+           if (gx) Gemm{.M = rows, .N = D, .K = C}.run(dy.data(), weight.data(), gx);            // dx += dy W
+         });
+  return out;
+}
+
+// Composed exactly as the PyTorch reference: gather the neighbours, stack [f_i, f_j − f_i],
+// permute to (B, 2D, N, k), conv, BN, LeakyReLU, max over k.
+Tensor edge_conv_composed(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn,
+                          float slope) {
+  const int64_t B = feat.size(0), N = feat.size(1), D = feat.size(2), k = neighbours.shape[2];
+  std::vector<int64_t> nbr(neighbours.data.size()), self(neighbours.data.size());
+  for (size_t e = 0; e < nbr.size(); ++e) {
+    const int64_t b = int64_t(e) / (N * k), i = (int64_t(e) / k) % N;
+    nbr[e] = b * N + neighbours.data[e];
+    self[e] = b * N + i;
+  }
+  const Tensor flat = reshape(feat, {B * N, D});
+  const Tensor centre = index_select(flat, 0, self), others = index_select(flat, 0, nbr);  // (B N k, D)
+  const Tensor edges = concat({centre, sub(others, centre)}, 1);                          // (B N k, 2D)
+  const Tensor e4 = permute(reshape(edges, {B, N, k, 2 * D}), {0, 3, 1, 2});             // (B, 2D, N, k)
+  const Tensor h = leaky_relu(bn.forward(conv.forward(e4)), slope);                       // (B, C, N, k)
+  return max(h, 3).values;                                                                // (B, C, N)
+}
+
+}  // namespace qloss

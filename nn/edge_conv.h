@@ -1,0 +1,36 @@
+// edge_conv.h: the two fused blocks of the DGCNN encoder, each one op with its own backward.
+//
+// EdgeConv (Wang et al. 2019) on feat (B, N, D) with neighbours (B, N, k):
+//   y_ijc = Σ_d W_cd [f_i, f_j − f_i]_d       1x1 conv on the edge feature, W = [W1 | W2] (C, 2D)
+//   h_ic  = max over j of LeakyReLU(BN2d(y))  BN statistics over all B·N·k edges per channel
+// Fused, exactly up to rounding: W [f_i, f_j − f_i] = (W1 − W2) f_i + W2 f_j, so the conv runs
+// once per point — P = f (W1 − W2)ᵀ and Q = f W2ᵀ, (B N, C) each — and y_ij = P_i + Q_j is formed
+// on the fly while computing the statistics and the max. No (B, 2D, N, k) tensor exists: the
+// backward keeps P and Q and finds the argmax again, and k times fewer FLOPs go through the conv.
+//
+// The head: x (B, N, D) channels-last -> 1x1 conv (no bias) -> BN -> LeakyReLU -> max over the N
+// points -> (B, C), keeping only the conv output and the argmax for the backward.
+//
+// Backward of both (BN training mode; g = dL/dh at the argmax, zero elsewhere, n values/channel):
+//   dγ = Σ g x̂,  dβ = Σ g,  dy = γ rstd (g − Σg/n − x̂ Σ(g x̂)/n)   (eval mode: dy = γ rstd g)
+// and for EdgeConv dP_i = Σ_j dy_ij, dQ_j = Σ_{i: j ∈ N(i)} dy_ij in closed form from per-point
+// sums (no per-edge gradient is stored). Their composed twins (edge_conv_composed below and the
+// core-op chain in tests/nn) are the test oracles; both are checked against PyTorch.
+#pragma once
+#include "nn/batchnorm.h"
+#include "nn/layers.h"
+
+namespace qloss {
+
+// Fused EdgeConv: feat (B, N, D), neighbours (B, N, k) -> (B, N, C), channels last.
+Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn, float slope);
+
+// The same layer composed from core ops as the PyTorch reference writes it (gather, concat,
+// permute, conv, BN, LeakyReLU, max over k): the test oracle. Output (B, C, N).
+Tensor edge_conv_composed(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn,
+                          float slope);
+
+// Fused head: x (B, N, D) -> max over points of LeakyReLU(BN(x Wᵀ)) -> (B, C); conv without bias.
+Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope);
+
+}  // namespace qloss

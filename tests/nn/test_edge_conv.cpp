@@ -1,0 +1,141 @@
+// test_edge_conv.cpp: the fused EdgeConv and encoder head against their compositions from core
+// ops (outputs, every gradient, running statistics, train and eval), and finite-difference
+// gradchecks of both fused ops.
+#include <doctest/doctest.h>
+
+#include "core/autograd.h"
+#include "core/ops.h"
+#include "nn/edge_conv.h"
+#include "nn/init.h"
+#include "nn/knn.h"
+#include "tests/core/gradcheck.h"
+#include "tests/fixture.h"
+
+namespace qloss::test {
+
+// A conv + BN pair with random weights and BN affine (some γ negative: the max must then pick
+// what the composition picks) and random running statistics.
+struct Layer {
+  Conv2d conv;
+  BatchNorm2d bn;
+  Layer(int64_t in, int64_t out, uint64_t seed) : conv(in, out, false), bn(out) {
+    Rng rng(seed, 0);
+    uniform_fill(conv.weight, 0.5f, rng);
+    for (float& v : bn.weight.values()) v = rng.uniform(-1.5f, 1.5f);
+    uniform_fill(bn.bias, 0.5f, rng);
+    uniform_fill(bn.running_mean, 0.3f, rng);
+    for (float& v : bn.running_var.values()) v = rng.uniform(0.5f, 2.0f);
+  }
+  void copy_from(const Layer& o) {
+    conv.weight.values() = o.conv.weight.values();
+    bn.weight.values() = o.bn.weight.values();
+    bn.bias.values() = o.bn.bias.values();
+    bn.running_mean.values() = o.bn.running_mean.values();
+    bn.running_var.values() = o.bn.running_var.values();
+  }
+  void train(bool on) {
+    conv.train(on);
+    bn.train(on);
+  }
+};
+
+static std::vector<float> normal_values(int64_t n, Rng& rng) {
+  std::vector<float> v(static_cast<size_t>(n));
+  for (float& x : v) x = rng.normal();
+  return v;
+}
+
+static Tensor as_tensor(const std::vector<float>& v, const Shape& s) { return Tensor::from(s, v); }
+
+// The head composed: (B, N, D) -> transpose -> Conv2d -> BN -> LeakyReLU -> max over points.
+static Tensor head_composed(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope) {
+  const int64_t B = x.size(0), N = x.size(1), D = x.size(2);
+  const Tensor y = leaky_relu(bn.forward(conv.forward(reshape(transpose(x, 1, 2), {B, D, N, 1}))), slope);
+  return reshape(max(y, 2).values, {B, y.size(1)});
+}
+
+TEST_CASE("edge_conv: the fused layer equals its composition (train and eval, outputs, gradients, statistics)") {
+  for (const bool training : {true, false})
+    for (const int64_t D : {3, 5}) {
+      CAPTURE(training);
+      CAPTURE(D);
+      const int64_t B = 2, N = 14, k = 4, C = 6;
+      Rng rng(40 + uint64_t(D), training);
+      const std::vector<float> values = normal_values(B * N * D, rng), R = normal_values(B * N * C, rng);
+      Tensor f1 = as_tensor(values, {B, N, D}).set_requires_grad(true), f2 = as_tensor(values, {B, N, D}).set_requires_grad(true);
+      const Indices graph = knn(f1, k);
+      Layer a(2 * D, C, 7), b(2 * D, C, 7);
+      b.copy_from(a);
+      a.train(training);
+      b.train(training);
+      Tensor fused = edge_conv(f1, graph, a.conv, a.bn, 0.2f);                               // (B, N, C)
+      Tensor composed = transpose(edge_conv_composed(f2, graph, b.conv, b.bn, 0.2f), 1, 2);  // (B, N, C)
+      check_close(fused, composed, "output", 1e-5, 1e-5);
+      fused.backward(as_tensor(R, fused.shape()));
+      composed.backward(as_tensor(R, composed.shape()));
+      auto grad = [](const Tensor& t) { return Tensor::from(t.shape(), t.grad()); };
+      check_close(grad(f1), grad(f2), "feature gradient", 1e-4, 1e-5);
+      check_close(grad(a.conv.weight), grad(b.conv.weight), "conv weight gradient", 1e-4, 1e-5);
+      check_close(grad(a.bn.weight), grad(b.bn.weight), "BN weight gradient", 1e-4, 1e-5);
+      check_close(grad(a.bn.bias), grad(b.bn.bias), "BN bias gradient", 1e-4, 1e-5);
+      check_close(a.bn.running_mean, b.bn.running_mean, "running mean", 1e-6, 1e-7);
+      check_close(a.bn.running_var, b.bn.running_var, "running var", 1e-6, 1e-7);
+      CHECK(a.bn.num_batches_tracked == b.bn.num_batches_tracked);
+    }
+}
+
+TEST_CASE("conv_bn_lrelu_max: the fused head equals its composition (train and eval)") {
+  for (const bool training : {true, false}) {
+    CAPTURE(training);
+    const int64_t B = 3, N = 9, D = 5, C = 7;
+    Rng rng(50, training);
+    const std::vector<float> values = normal_values(B * N * D, rng), R = normal_values(B * C, rng);
+    Tensor x1 = as_tensor(values, {B, N, D}).set_requires_grad(true), x2 = as_tensor(values, {B, N, D}).set_requires_grad(true);
+    Layer a(D, C, 8), b(D, C, 8);
+    b.copy_from(a);
+    a.train(training);
+    b.train(training);
+    Tensor fused = conv_bn_lrelu_max(x1, a.conv, a.bn, 0.2f), composed = head_composed(x2, b.conv, b.bn, 0.2f);
+    check_close(fused, composed, "output", 1e-5, 1e-5);
+    fused.backward(as_tensor(R, fused.shape()));
+    composed.backward(as_tensor(R, composed.shape()));
+    auto grad = [](const Tensor& t) { return Tensor::from(t.shape(), t.grad()); };
+    check_close(grad(x1), grad(x2), "input gradient", 1e-4, 1e-5);
+    check_close(grad(a.conv.weight), grad(b.conv.weight), "conv weight gradient", 1e-4, 1e-5);
+    check_close(grad(a.bn.weight), grad(b.bn.weight), "BN weight gradient", 1e-4, 1e-5);
+    check_close(grad(a.bn.bias), grad(b.bn.bias), "BN bias gradient", 1e-4, 1e-5);
+    check_close(a.bn.running_mean, b.bn.running_mean, "running mean", 1e-6, 1e-7);
+    check_close(a.bn.running_var, b.bn.running_var, "running var", 1e-6, 1e-7);
+  }
+}
+
+TEST_CASE("gradcheck: fused edge_conv and conv_bn_lrelu_max, train and eval") {
+  for (const bool training : {true, false}) {
+    CAPTURE(training);
+    Rng rng(60, training);
+    Tensor f = random_input({2, 8, 3}, Domain::Any, rng);
+    const Indices graph = knn(f, 3);  // fixed: no gradient flows through the selection
+    Layer e(6, 4, 9), h(3, 5, 10);
+    e.train(training);
+    h.train(training);
+    // The BN running statistics change at every training forward; the finite differences do not
+    // care (the output uses the batch statistics), but keep them fixed for eval.
+    gradcheck([&](const std::vector<Tensor>& in) { return edge_conv(in[0], graph, e.conv, e.bn, 0.2f); },
+              {f, e.conv.weight, e.bn.weight, e.bn.bias}, 61, 1e-3f, 2e-3, 2e-2);
+    Tensor x = random_input({2, 6, 3}, Domain::Any, rng);
+    gradcheck([&](const std::vector<Tensor>& in) { return conv_bn_lrelu_max(in[0], h.conv, h.bn, 0.2f); },
+              {x, h.conv.weight, h.bn.weight, h.bn.bias}, 62, 1e-3f, 2e-3, 2e-2);
+  }
+}
+
+TEST_CASE("edge_conv: bad shapes and indices are errors") {
+  Layer l(6, 4, 1);
+  Tensor f = Tensor::zeros({1, 5, 3});
+  Indices bad{Shape{1, 5, 2}, std::vector<int64_t>(10, 7)};
+  CHECK_THROWS_WITH(edge_conv(f, bad, l.conv, l.bn, 0.2f), doctest::Contains("out of range"));
+  Tensor g = Tensor::zeros({1, 5, 4});
+  Indices ok{Shape{1, 5, 2}, std::vector<int64_t>(10, 0)};
+  CHECK_THROWS_WITH(edge_conv(g, ok, l.conv, l.bn, 0.2f), doctest::Contains("do not fit"));
+}
+
+}  // namespace qloss::test
