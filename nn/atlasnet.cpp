@@ -1,9 +1,14 @@
-// atlasnet.cpp: the patch MLPs and the decoder.
+// atlasnet.cpp: the patch MLPs and the decoder. A patch works on all B shapes at once: its
+// activations are (1, C, B M), so each layer is one matrix product with B M columns.
 #include "nn/atlasnet.h"
 
 #include <cmath>
 
+#include "core/autograd.h"
 #include "core/error.h"
+#include "core/gemm.h"
+#include "core/parallel.h"
+#include "core/profile.h"
 #include "core/ops.h"
 
 namespace qloss {
@@ -19,8 +24,66 @@ PointGenCon::PointGenCon(int64_t c)
   register_module("bn3", bn3);
 }
 
-Tensor PointGenCon::forward(const Tensor& y) {
-  Tensor h = relu(bn1.forward(conv1.forward(y)));
+// h (1, C, P) = W [uv; z_b] + bias for column b M + m, computed as W_uv uv + (W_z z_b + bias): W_z z
+// once per shape instead of once per point (exact up to rounding; M times fewer FLOPs).
+//   dW_uv = dh uvᵀ,  s_b = Σ_m dh_b,  dW_z = Σ_b s_b z_bᵀ,  dz_b = W_zᵀ s_b,  dbias = Σ_b s_b
+Tensor patch_input(const Tensor& uv, const Tensor& z, const Conv1d& conv) {
+  const int64_t B = z.size(0), L = z.size(1), P = uv.size(2), C = conv.out_channels, Cin = conv.in_channels;
+  QLOSS_CHECK(uv.rank() == 3 && uv.size(0) == 1 && uv.size(1) == 2 && z.rank() == 2 && Cin == L + 2 && P % B == 0,
+              "patch_input: uv ", uv.shape().str(), " and latent ", z.shape().str(), " do not fit a conv of ", Cin,
+              " input channels");
+  const int64_t M = P / B;
+  const float *W = conv.weight.data(), *U = uv.data();
+  std::vector<float> zc(size_t(B * C));  // z_b W_zᵀ (+ bias)
+  Gemm{.trans_b = true, .M = B, .N = C, .K = L, .ldb = Cin, .accumulate = false}.run(z.data(), W + 2, zc.data());
+  Tensor h = empty_like_shape({1, C, P});
+  float* H = h.data();
+  const float* bias = conv.bias.defined() ? conv.bias.data() : nullptr;
+  parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c)
+      for (int64_t b = 0; b < B; ++b) {
+        const float zb = zc[size_t(b * C + c)] + (bias ? bias[c] : 0.0f);
+        for (int64_t m = b * M; m < (b + 1) * M; ++m) H[c * P + m] = W[c * Cin] * U[m] + W[c * Cin + 1] * U[P + m] + zb;
+      }
+  });
+  std::vector<Tensor> inputs{uv, z, conv.weight};
+  if (conv.bias.defined()) inputs.push_back(conv.bias);
+  const Tensor weight = conv.weight, b = conv.bias;
+  record(h, "patch_input", inputs, [uv, z, weight, b, B, L, P, C, Cin, M](TensorImpl& out) {
+    const float *g = out.grad.data(), *W = weight.data(), *U = uv.data();
+    float *gw = grad_or_null(weight), *gz = grad_or_null(z), *guv = grad_or_null(uv);
+    float* gb = b.defined() ? grad_or_null(b) : nullptr;
+    std::vector<float> s(size_t(B * C));  // s_b = Σ_m dh_b, (B, C)
+    parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
+      for (int64_t c = c0; c < c1; ++c) {
+        double du = 0.0, dv = 0.0, sum = 0.0;
+        for (int64_t bb = 0; bb < B; ++bb) {
+          double sb = 0.0;
+          for (int64_t m = bb * M; m < (bb + 1) * M; ++m) {
+            const double gc = g[c * P + m];
+            sb += gc;
+            du += gc * U[m];
+            dv += gc * U[P + m];
+          }
+          s[size_t(bb * C + c)] = float(sb);
+          sum += sb;
+        }
+        if (gw) gw[c * Cin] += float(du), gw[c * Cin + 1] += float(dv);
+        if (gb) gb[c] += float(sum);
+      }
+    });
+    if (gw) Gemm{.trans_a = true, .M = C, .N = L, .K = B, .ldc = Cin}.run(s.data(), z.data(), gw + 2);
+    if (gz) Gemm{.M = B, .N = L, .K = C, .ldb = Cin}.run(s.data(), W + 2, gz);
+    if (guv)
+      for (int64_t t = 0; t < 2; ++t)
+        for (int64_t c = 0; c < C; ++c)
+          for (int64_t m = 0; m < P; ++m) guv[t * P + m] += W[c * Cin + t] * g[c * P + m];
+  });
+  return h;
+}
+
+Tensor PointGenCon::forward(const Tensor& uv, const Tensor& z) {
+  Tensor h = relu(bn1.forward(patch_input(uv, z, conv1)));
   h = relu(bn2.forward(conv2.forward(h)));
   h = relu(bn3.forward(conv3.forward(h)));
   return tanh(conv4.forward(h));
@@ -54,17 +117,21 @@ std::vector<float> grid_uv(int64_t M) {
 Tensor AtlasNetDecoder::forward(const Tensor& z, Rng* uv_rng) {
   QLOSS_CHECK(z.rank() == 2 && z.size(1) == latent, "AtlasNet: latent of shape ", z.shape().str(), ", expected [B, ",
               latent, "]");
-  const int64_t B = z.size(0), M = points_per_patch;
-  const Tensor zexp = index_select(reshape(z, {B, latent, 1}), 2, std::vector<int64_t>(size_t(M), 0));  // (B, latent, M)
+  StageTimer timer("decoder");
+  const int64_t B = z.size(0), M = points_per_patch, P = B * M, count = int64_t(patches.size());
   const std::vector<float> grid = uv_rng ? std::vector<float>() : grid_uv(M);
   std::vector<Tensor> outs;
   for (auto& patch : patches) {
-    std::vector<float> uv(size_t(B * 2 * M));
+    // uv (1, 2, B M): column b M + m; drawn per shape in the order u_0..u_{M-1}, v_0..v_{M-1}.
+    std::vector<float> uv(size_t(2 * P));
     for (int64_t b = 0; b < B; ++b)
-      for (int64_t i = 0; i < 2 * M; ++i) uv[size_t(b * 2 * M + i)] = uv_rng ? uv_rng->uniform() : grid[size_t(i)];
-    outs.push_back(patch->forward(concat({Tensor::from({B, 2, M}, std::move(uv)), zexp}, 1)));  // (B, 3, M)
+      for (int64_t i = 0; i < 2 * M; ++i)
+        uv[size_t((i / M) * P + b * M + i % M)] = uv_rng ? uv_rng->uniform() : grid[size_t(i)];
+    outs.push_back(patch->forward(Tensor::from({1, 2, P}, std::move(uv)), z));  // (1, 3, B M)
   }
-  return transpose(concat(outs, 2), 1, 2);  // (B, P M, 3)
+  // (1, 3, patches B M), columns (patch, b, m) -> (B, patches M, 3)
+  const Tensor y = permute(reshape(concat(outs, 2), {3, count, B, M}), {2, 1, 3, 0});
+  return reshape(y, {B, count * M, 3});
 }
 
 }  // namespace qloss

@@ -18,7 +18,8 @@ namespace qloss {
 class PointGenCon : public Module {
  public:
   explicit PointGenCon(int64_t c);
-  Tensor forward(const Tensor& y);  // (B, c, M) -> (B, 3, M)
+  // uv (1, 2, B M) and the latent z (B, c − 2) -> (1, 3, B M); column b M + m is point m of shape b.
+  Tensor forward(const Tensor& uv, const Tensor& z);
 
   Conv1d conv1, conv2, conv3, conv4;
   BatchNorm1d bn1, bn2, bn3;
@@ -34,6 +35,11 @@ class AtlasNetDecoder : public Module {
   std::vector<std::unique_ptr<PointGenCon>> patches;
   int64_t latent, points_per_patch;
 };
+
+// The first layer on [uv; z] without repeating z per point: W_uv uv + W_z z_b + bias (exact up to
+// rounding). uv (1, 2, B M), z (B, c − 2) -> (1, C, B M). Its composed twin conv(concat(uv, z
+// repeated)) is the test oracle.
+Tensor patch_input(const Tensor& uv, const Tensor& z, const Conv1d& conv);
 
 // The regular uv grid of M points in [0,1]²: rows x cols = M with rows the largest divisor of M
 // not above sqrt(M), corners included (M = 100 -> 10 x 10). Returns (2, M): u then v.

@@ -1,4 +1,4 @@
-// layers.cpp: Linear and pointwise convolutions, composed from core ops (matmul, transpose, add).
+// layers.cpp: Linear (composed from core ops) and pointwise convolutions (one fused op, conv1x1).
 //
 // Default initialisation is PyTorch's: kaiming_uniform_(a = sqrt(5)) for the weight, which is
 // U(-1/sqrt(fan_in), 1/sqrt(fan_in)), and the same bound for the bias. The numbers come from our
@@ -7,7 +7,11 @@
 
 #include <cmath>
 
+#include "core/autograd.h"
 #include "core/error.h"
+#include "core/gemm.h"
+#include "core/ops.h"
+#include "core/parallel.h"
 
 namespace qloss {
 
@@ -49,16 +53,53 @@ void PointwiseConv::reset_parameters(Rng& rng) {
   if (bias.defined()) uniform_fill(bias, bound, rng);
 }
 
+// y (B, Cout, L) = W x_b + bias with the (Cout, Cin) weight used in place: one op, no copies.
+//   dx_b = Wᵀ dy_b,   dW = Σ_b dy_b x_bᵀ,   dbias = Σ_b Σ_l dy_b
+static Tensor conv1x1(const Tensor& x, const Tensor& weight, const Tensor& bias, int64_t Cout, int64_t Cin) {
+  const int64_t B = x.size(0), L = x.size(2);
+  Tensor y = empty_like_shape({B, Cout, L});
+  Gemm{.M = Cout, .N = L, .K = Cin, .batches = B, .stride_b = Cin * L, .stride_c = Cout * L, .accumulate = false}.run(
+      weight.data(), x.data(), y.data());
+  if (bias.defined()) {
+    float* py = y.data();
+    const float* pb = bias.data();
+    parallel_for(B * Cout, 16, [&](int64_t r0, int64_t r1) {
+      for (int64_t r = r0; r < r1; ++r)
+        for (int64_t l = 0; l < L; ++l) py[r * L + l] += pb[r % Cout];
+    });
+  }
+  std::vector<Tensor> inputs{x, weight};
+  if (bias.defined()) inputs.push_back(bias);
+  record(y, "conv1x1", inputs, [x, weight, bias, B, L, Cout, Cin](TensorImpl& out) {
+    const float* g = out.grad.data();
+    if (float* gx = grad_or_null(x))
+      Gemm{.trans_a = true, .M = Cin, .N = L, .K = Cout, .batches = B, .stride_b = Cout * L, .stride_c = Cin * L}.run(
+          weight.data(), g, gx);
+    if (float* gw = grad_or_null(weight))
+      Gemm{.trans_b = true, .M = Cout, .N = Cin, .K = L, .batches = B, .stride_a = Cout * L, .stride_b = Cin * L,
+           .sum_batches = true}
+          .run(g, x.data(), gw);
+    if (float* gb = bias.defined() ? grad_or_null(bias) : nullptr)
+      parallel_for(Cout, 16, [&](int64_t c0, int64_t c1) {
+        for (int64_t c = c0; c < c1; ++c) {
+          double s = 0.0;
+          for (int64_t b = 0; b < B; ++b)
+            for (int64_t l = 0; l < L; ++l) s += g[(b * Cout + c) * L + l];
+          gb[c] += float(s);
+        }
+      });
+  });
+  return y;
+}
+
 Tensor PointwiseConv::forward(const Tensor& x) const {
   const char* name = spatial_rank == 1 ? "Conv1d" : "Conv2d";
   QLOSS_CHECK(x.rank() == 2 + spatial_rank && x.size(1) == in_channels, name, ": input of shape ", x.shape().str(),
               " does not match weight ", weight.shape().str());
+  if (spatial_rank == 1) return conv1x1(x, weight, bias, out_channels, in_channels);
   const Shape s = x.shape();
-  const int64_t positions = spatial_rank == 1 ? s[2] : s[2] * s[3];
-  Tensor flat = spatial_rank == 1 ? x : reshape(x, {s[0], in_channels, positions});
-  Tensor y = matmul(reshape(weight, {out_channels, in_channels}), flat);  // (B, Cout, positions)
-  if (bias.defined()) y = add(y, reshape(bias, {out_channels, 1}));
-  return spatial_rank == 1 ? y : reshape(y, {s[0], out_channels, s[2], s[3]});
+  const Tensor y = conv1x1(reshape(x, {s[0], in_channels, s[2] * s[3]}), weight, bias, out_channels, in_channels);
+  return reshape(y, {s[0], out_channels, s[2], s[3]});
 }
 
 }  // namespace qloss

@@ -1,10 +1,11 @@
-// test_edge_conv.cpp: the fused EdgeConv and encoder head against their compositions from core
-// ops (outputs, every gradient, running statistics, train and eval), and finite-difference
-// gradchecks of both fused ops.
+// test_fused.cpp: the fused ops of the model — EdgeConv, the encoder head, the decoder's first
+// layer — against their compositions from core ops (outputs, every gradient, running statistics,
+// train and eval), and finite-difference gradchecks of each.
 #include <doctest/doctest.h>
 
 #include "core/autograd.h"
 #include "core/ops.h"
+#include "nn/atlasnet.h"
 #include "nn/edge_conv.h"
 #include "nn/init.h"
 #include "nn/knn.h"
@@ -126,6 +127,44 @@ TEST_CASE("gradcheck: fused edge_conv and conv_bn_lrelu_max, train and eval") {
     gradcheck([&](const std::vector<Tensor>& in) { return conv_bn_lrelu_max(in[0], h.conv, h.bn, 0.2f); },
               {x, h.conv.weight, h.bn.weight, h.bn.bias}, 62, 1e-3f, 2e-3, 2e-2);
   }
+}
+
+// The decoder's first layer composed: conv1 on concat(uv, z repeated for each of a shape's M columns).
+static Tensor patch_input_composed(const Tensor& uv, const Tensor& z, const Conv1d& conv) {
+  const int64_t B = z.size(0), L = z.size(1), P = uv.size(2), M = P / B;
+  std::vector<int64_t> column(static_cast<size_t>(P));
+  for (int64_t c = 0; c < P; ++c) column[size_t(c)] = c / M;
+  const Tensor zrep = index_select(reshape(transpose(z, 0, 1), {1, L, B}), 2, column);  // (1, L, P)
+  return conv.forward(concat({uv, zrep}, 1));
+}
+
+TEST_CASE("patch_input: the factored first decoder layer equals conv on [uv; z], and passes gradcheck") {
+  const int64_t B = 3, M = 5, L = 6, C = 4;
+  Rng rng(70, 0);
+  Conv1d conv(L + 2, C);
+  init_parameters(conv, InitScheme::PyTorch, rng);
+  const std::vector<float> uvv = normal_values(2 * B * M, rng), zv = normal_values(B * L, rng),
+                           R = normal_values(C * B * M, rng);
+  Tensor uv1 = as_tensor(uvv, {1, 2, B * M}).set_requires_grad(true), uv2 = as_tensor(uvv, {1, 2, B * M}).set_requires_grad(true);
+  Tensor z1 = as_tensor(zv, {B, L}).set_requires_grad(true), z2 = as_tensor(zv, {B, L}).set_requires_grad(true);
+  Tensor fused = patch_input(uv1, z1, conv);
+  auto grad = [](const Tensor& t) { return Tensor::from(t.shape(), t.grad()); };
+  fused.backward(as_tensor(R, fused.shape()));
+  const Tensor gw = grad(conv.weight), gb = grad(conv.bias);
+  conv.weight.zero_grad();
+  conv.bias.zero_grad();
+  Tensor composed = patch_input_composed(uv2, z2, conv);
+  composed.backward(as_tensor(R, composed.shape()));
+  check_close(fused, composed, "output", 1e-5, 1e-6);
+  check_close(grad(uv1), grad(uv2), "uv gradient", 1e-4, 1e-6);
+  check_close(grad(z1), grad(z2), "latent gradient", 1e-4, 1e-6);
+  check_close(gw, grad(conv.weight), "weight gradient", 1e-4, 1e-6);
+  check_close(gb, grad(conv.bias), "bias gradient", 1e-4, 1e-6);
+  conv.weight.zero_grad();
+  conv.bias.zero_grad();
+  gradcheck([&](const std::vector<Tensor>& in) { return patch_input(in[0], in[1], conv); },
+            {random_input({1, 2, B * M}, Domain::Any, rng), random_input({B, L}, Domain::Any, rng), conv.weight, conv.bias},
+            71);
 }
 
 TEST_CASE("edge_conv: bad shapes and indices are errors") {
