@@ -1,6 +1,7 @@
 // autograd.cpp: grad mode, the tape record, and the reverse sweep (micrograd's backward()).
 #include "core/autograd.h"
 
+#include <unordered_map>
 #include <unordered_set>
 
 #include "core/error.h"
@@ -57,18 +58,36 @@ static std::vector<std::shared_ptr<TensorImpl>> topological_order(const std::sha
 
 // Runs every node once, outputs before inputs. After a node has run, its closure (and the tensors
 // it saved) and the gradient of the non-leaf output are released at once, so memory falls as the
-// sweep proceeds; the graph is gone when backward returns.
-static void reverse_sweep(const std::shared_ptr<TensorImpl>& root) {
+// sweep proceeds; the graph is gone when backward returns. With a hook, each leaf goes to it after
+// the last node that uses it.
+static void reverse_sweep(const std::shared_ptr<TensorImpl>& root, const LeafHook* on_leaf) {
   std::vector<std::shared_ptr<TensorImpl>> order = topological_order(root);
+  std::unordered_map<TensorImpl*, int64_t> uses;  // leaf -> nodes still to run that use it
+  if (on_leaf)
+    for (const auto& t : order)
+      if (t->node)
+        for (const auto& in : t->node->inputs)
+          if (in->requires_grad && !in->node) ++uses[in.get()];
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
     TensorImpl* t = it->get();
     if (t->node) {
       if (!t->grad.empty()) t->node->backward(*t);
+      if (on_leaf)
+        for (const auto& in : t->node->inputs)
+          if (in->requires_grad && !in->node && --uses[in.get()] == 0) (*on_leaf)(*in);
       t->node.reset();
       std::vector<float>().swap(t->grad);
     }
     it->reset();
   }
+}
+
+void backward(const Tensor& root, const LeafHook& on_leaf) {
+  QLOSS_CHECK(root.numel() == 1 && root.requires_grad() && !root.is_leaf(),
+              "backward(root, hook): the root must be a one-element result of ops that require grad, got shape ",
+              root.shape().str());
+  const_cast<Tensor&>(root).grad_data()[0] += 1.0f;
+  reverse_sweep(root.ptr(), &on_leaf);
 }
 
 void Tensor::backward() {
@@ -84,7 +103,7 @@ void Tensor::backward(const Tensor& grad_output) {
               " but the tensor has shape ", shape().str());
   float* g = grad_data();
   for (int64_t i = 0; i < numel(); ++i) g[i] += grad_output.data()[i];
-  if (!is_leaf()) reverse_sweep(ptr());
+  if (!is_leaf()) reverse_sweep(ptr(), nullptr);
 }
 
 }  // namespace qloss

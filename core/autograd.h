@@ -40,6 +40,14 @@ void record(Tensor& out, const char* op, std::vector<Tensor> inputs,
 // require grad (then its gradient is not computed at all).
 float* grad_or_null(const Tensor& t);
 
+// The reverse sweep from a one-element `root` (seed 1, like root.backward()) that hands each leaf
+// requiring grad to `on_leaf` as soon as its gradient is complete — every node using it has run —
+// rather than at the end: an optimiser can update that parameter and free its gradient at once, so
+// the gradients of the whole model never exist together (PyTorch's post-accumulate-grad hooks).
+// A leaf that received no gradient is still handed over (its grad is empty).
+using LeafHook = std::function<void(TensorImpl& leaf)>;
+void backward(const Tensor& root, const LeafHook& on_leaf);
+
 // A new leaf that shares nothing with the graph: same values, no gradient history.
 Tensor detach(const Tensor& x);
 

@@ -89,7 +89,7 @@ class Tensor {
   bool has_grad() const { return !impl_->grad.empty(); }
   const std::vector<float>& grad() const { return impl_->grad; }
   float* grad_data();  // allocates a zero gradient on first use
-  void zero_grad() { impl_->grad.clear(); }
+  void zero_grad() { std::vector<float>().swap(impl_->grad); }  // frees the buffer
 
   // Reverse sweep from this tensor. Without an argument the tensor must hold one element (its
   // gradient seed is 1); otherwise `grad_output` has this tensor's shape. Frees the graph.

@@ -8,6 +8,7 @@ add_library(qloss_nn STATIC
   checkpoint.cpp
   knn.cpp
   edge_conv.cpp
+  bn_relu_conv.cpp
   dgcnn.cpp
   atlasnet.cpp
   autoencoder.cpp

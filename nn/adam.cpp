@@ -15,31 +15,42 @@ Adam::Adam(std::vector<std::pair<std::string, Tensor>> params, AdamOptions opts)
   QLOSS_CHECK(opts.eps >= 0.0 && opts.weight_decay >= 0.0, "Adam: eps and weight decay must be >= 0");
   for (auto& [name, p] : params) {
     const size_t n = size_t(p.numel());
+    index_[p.impl()] = int64_t(slots_.size());
     slots_.push_back({name, p, std::vector<float>(n, 0.0f), std::vector<float>(n, 0.0f)});
   }
 }
 
-void Adam::step() {
-  ++steps;
+void Adam::begin_step() { ++steps; }
+
+void Adam::update(size_t slot) {
+  Slot& s = slots_[slot];
+  if (!s.param.has_grad()) return;
   const double bc1 = 1.0 - std::pow(options.beta1, double(steps));
   const double bc2_sqrt = std::sqrt(1.0 - std::pow(options.beta2, double(steps)));
   const float b1 = float(options.beta1), b2 = float(options.beta2), one_b1 = float(1.0 - options.beta1),
               one_b2 = float(1.0 - options.beta2), wd = float(options.weight_decay), eps = float(options.eps),
               neg_step = float(-(options.lr / bc1)), bc2s = float(bc2_sqrt);
-  for (Slot& s : slots_) {
-    if (!s.param.has_grad()) continue;
-    float *p = s.param.data(), *m = s.exp_avg.data(), *v = s.exp_avg_sq.data();
-    const float* g = s.param.grad().data();
-    parallel_for(s.param.numel(), 1 << 14, [&](int64_t b, int64_t e) {
-      for (int64_t i = b; i < e; ++i) {
-        const float gi = wd != 0.0f ? g[i] + wd * p[i] : g[i];
-        m[i] = m[i] * b1 + one_b1 * gi;
-        v[i] = v[i] * b2 + one_b2 * gi * gi;
-        const float denom = std::sqrt(v[i]) / bc2s + eps;
-        p[i] = p[i] + neg_step * m[i] / denom;
-      }
-    });
-  }
+  float *p = s.param.data(), *m = s.exp_avg.data(), *v = s.exp_avg_sq.data();
+  const float* g = s.param.grad().data();
+  parallel_for(s.param.numel(), 1 << 14, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      const float gi = wd != 0.0f ? g[i] + wd * p[i] : g[i];
+      m[i] = m[i] * b1 + one_b1 * gi;
+      v[i] = v[i] * b2 + one_b2 * gi * gi;
+      const float denom = std::sqrt(v[i]) / bc2s + eps;
+      p[i] = p[i] + neg_step * m[i] / denom;
+    }
+  });
+}
+
+void Adam::step() {
+  begin_step();
+  for (size_t i = 0; i < slots_.size(); ++i) update(i);
+}
+
+int64_t Adam::slot_of(const TensorImpl* param) const {
+  auto it = index_.find(param);
+  return it == index_.end() ? -1 : it->second;
 }
 
 void Adam::zero_grad() {

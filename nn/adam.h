@@ -8,6 +8,7 @@
 // The bias corrections are computed in double and applied in float32, as PyTorch does.
 #pragma once
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -26,6 +27,12 @@ class Adam {
   void step();       // parameters without a gradient are skipped, as in PyTorch
   void zero_grad();  // drops every parameter's gradient
 
+  // step() in pieces, bit for bit the same: begin_step() once (t ← t + 1), then update(i) for
+  // each slot — e.g. from backward(root, hook) as each gradient completes (tools/train_step.cpp).
+  void begin_step();
+  void update(size_t slot);                 // skipped when the parameter has no gradient
+  int64_t slot_of(const TensorImpl* param) const;  // −1 when not one of this optimiser's
+
   struct Slot {
     std::string name;
     Tensor param;
@@ -39,6 +46,7 @@ class Adam {
 
  private:
   std::vector<Slot> slots_;
+  std::unordered_map<const TensorImpl*, int64_t> index_;
 };
 
 // lr(epoch) = base_lr · gamma^floor(epoch / step_size), as torch.optim.lr_scheduler.StepLR with

@@ -9,6 +9,7 @@
 #include "core/gemm.h"
 #include "core/parallel.h"
 #include "core/profile.h"
+#include "nn/bn_relu_conv.h"
 #include "core/ops.h"
 
 namespace qloss {
@@ -83,10 +84,11 @@ Tensor patch_input(const Tensor& uv, const Tensor& z, const Conv1d& conv) {
 }
 
 Tensor PointGenCon::forward(const Tensor& uv, const Tensor& z) {
-  Tensor h = relu(bn1.forward(patch_input(uv, z, conv1)));
-  h = relu(bn2.forward(conv2.forward(h)));
-  h = relu(bn3.forward(conv3.forward(h)));
-  return tanh(conv4.forward(h));
+  Tensor h = patch_input(uv, z, conv1);
+  h = bn_relu_conv(h, bn1, conv2);
+  h = bn_relu_conv(h, bn2, conv3);
+  h = bn_relu_conv(h, bn3, conv4);
+  return tanh(h);
 }
 
 AtlasNetDecoder::AtlasNetDecoder(int64_t latent_, int64_t count, int64_t m) : latent(latent_), points_per_patch(m) {

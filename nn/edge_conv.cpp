@@ -9,87 +9,9 @@
 #include "core/gemm.h"
 #include "core/ops.h"
 #include "core/parallel.h"
+#include "nn/bn_kernels.h"
 
 namespace qloss {
-
-static constexpr int64_t kRowGrain = 16;  // rows (points) per parallel chunk
-
-// Per-channel sums over `rows` rows: body(row, acc) adds row's contribution to acc[0, width).
-// Rows are cut into fixed chunks whose partials are combined in chunk order (deterministic).
-template <class Body>
-static std::vector<double> channel_sums(int64_t rows, int64_t width, Body&& body) {
-  const int64_t chunks = chunk_count(rows, kRowGrain);
-  std::vector<double> partial(size_t(chunks * width), 0.0), total(size_t(width), 0.0);
-  parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-    double* acc = partial.data() + (r0 / kRowGrain) * width;
-    for (int64_t r = r0; r < r1; ++r) body(r, acc);
-  });
-  for (int64_t ch = 0; ch < chunks; ++ch)
-    for (int64_t c = 0; c < width; ++c) total[size_t(c)] += partial[size_t(ch * width + c)];
-  return total;
-}
-
-// The BN layer's per-channel affine for this forward: v = y · scale + shift, as batch_norm computes
-// it, from the batch statistics (training: the running statistics are updated as batch_norm does)
-// or from the running statistics (eval).
-struct BnTerms {
-  std::vector<double> mean, rstd;
-  std::vector<float> scale, shift;
-  bool training = false;
-  double n = 0.0;  // values per channel
-};
-
-// sum[c] = Σ y and, after `centred`, Σ (y − mean)²: the two passes of batch_norm's statistics.
-template <class Sum, class Centred>
-static BnTerms bn_terms(BatchNorm& bn, int64_t n, Sum&& sum, Centred&& centred) {
-  const int64_t C = bn.channels;
-  BnTerms t{std::vector<double>(size_t(C)), std::vector<double>(size_t(C)), std::vector<float>(size_t(C)),
-            std::vector<float>(size_t(C)), bn.is_training(), double(n)};
-  float *rm = bn.running_mean.data(), *rv = bn.running_var.data();
-  const float *w = bn.weight.data(), *b = bn.bias.data();
-  std::vector<double> var(static_cast<size_t>(C));
-  if (t.training) {
-    QLOSS_CHECK(n > 1, "batch_norm: training needs more than one value per channel");
-    ++bn.num_batches_tracked;
-    const std::vector<double> s = sum();
-    for (int64_t c = 0; c < C; ++c) t.mean[size_t(c)] = s[size_t(c)] / double(n);
-    const std::vector<double> ss = centred(t.mean);
-    for (int64_t c = 0; c < C; ++c) {
-      var[size_t(c)] = ss[size_t(c)] / double(n);
-      rm[c] = float((1.0 - bn.momentum) * rm[c] + bn.momentum * t.mean[size_t(c)]);
-      rv[c] = float((1.0 - bn.momentum) * rv[c] + bn.momentum * var[size_t(c)] * double(n) / double(n - 1));
-    }
-  } else {
-    for (int64_t c = 0; c < C; ++c) t.mean[size_t(c)] = rm[c], var[size_t(c)] = rv[c];
-  }
-  for (int64_t c = 0; c < C; ++c) {
-    const double rstd = 1.0 / std::sqrt(var[size_t(c)] + double(bn.eps));
-    t.rstd[size_t(c)] = rstd;
-    t.scale[size_t(c)] = float(rstd * w[c]);
-    t.shift[size_t(c)] = float(b[c] - t.mean[size_t(c)] * rstd * w[c]);
-  }
-  return t;
-}
-
-// The BN backward's per-channel coefficients, dy = k (g − mg − x̂ mgx), from sums = [Σ g | Σ g x̂];
-// also accumulates dγ = Σ g x̂ and dβ = Σ g.
-struct BnGrad {
-  std::vector<double> k, mg, mgx;
-};
-
-static BnGrad bn_grad(const BnTerms& t, const std::vector<double>& sums, const Tensor& gamma, float* ggamma,
-                      float* gbeta) {
-  const size_t C = t.mean.size();
-  BnGrad d{std::vector<double>(C), std::vector<double>(C), std::vector<double>(C)};
-  for (size_t c = 0; c < C; ++c) {
-    if (gbeta) gbeta[c] += float(sums[c]);
-    if (ggamma) ggamma[c] += float(sums[C + c]);
-    d.k[c] = double(gamma.data()[c]) * t.rstd[c];
-    d.mg[c] = t.training ? sums[c] / t.n : 0.0;
-    d.mgx[c] = t.training ? sums[C + c] / t.n : 0.0;
-  }
-  return d;
-}
 
 static float leaky(float v, float slope) { return v > 0.0f ? v : v * slope; }
 
@@ -196,24 +118,25 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
            const float *g = out.grad.data(), *H = out.data.data();
            const float* PQ = pq->data();
            const int32_t* NB = nbr->data();
-           // A[r, c]: the first neighbour slot whose value is the output (NaN: the first NaN).
+           float *gf = grad_or_null(feat), *gw = grad_or_null(weight);
+           // A[r, c]: the first neighbour slot whose value is the output (NaN: the first NaN) — the
+           // slots are visited last to first, so the lowest matching one is written last.
            std::vector<uint16_t> arg(size_t(rows * C));
            uint16_t* A = arg.data();
            parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-             std::vector<uint8_t> found(static_cast<size_t>(C));
+             const float *scale = t.scale.data(), *shift = t.shift.data();
              for (int64_t r = r0; r < r1; ++r) {
-               const float* p = PQ + r * 2 * C;
-               std::fill(found.begin(), found.end(), uint8_t(0));
-               for (int64_t j = 0; j < k; ++j) {
+               const float *p = PQ + r * 2 * C, *h = H + r * C;
+               uint16_t* a = A + r * C;
+               for (int64_t j = k - 1; j >= 0; --j) {
                  const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
                  for (int64_t c = 0; c < C; ++c) {
-                   const float v = edge_value(p[c], q[c], t.scale[size_t(c)], t.shift[size_t(c)], slope), h = H[r * C + c];
-                   if (!found[size_t(c)] && (v == h || (v != v && h != h))) found[size_t(c)] = 1, A[r * C + c] = uint16_t(j);
+                   const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
+                   a[c] = (v == h[c] || (v != v && h[c] != h[c])) ? uint16_t(j) : a[c];
                  }
                }
              }
            });
-           float *gf = grad_or_null(feat), *gw = grad_or_null(weight);
            // dv = dL/d(BN output) at the argmax edge of each (r, c); sums = [Σ dv | Σ dv x̂].
            std::vector<float> dv(size_t(rows * C));
            const std::vector<double> sums = channel_sums(rows, 2 * C, [&](int64_t r, double* acc) {

@@ -1,6 +1,8 @@
 // test_tensor.cpp: tensor basics, the tape, broadcasting values, and errors at graph-build time.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+
 #include "core/autograd.h"
 #include "core/error.h"
 #include "core/ops.h"
@@ -66,6 +68,26 @@ TEST_CASE("tensor: gradients accumulate into leaves and the graph is freed") {
   CHECK(x.grad() == std::vector<float>{3, 5, 7});
   x.zero_grad();
   CHECK_FALSE(x.has_grad());
+}
+
+TEST_CASE("tensor: backward with a leaf hook hands over each leaf once, its gradient complete") {
+  auto build = [](const Tensor& a, const Tensor& b, const Tensor& c) {
+    const Tensor h = mul(a, b);                       // a and b used once
+    return sum(add(mul(h, c), mul(c, c)));            // c used twice, by nodes far apart
+  };
+  Tensor a = Tensor::from({3}, {1, 2, 3}, true), b = Tensor::from({3}, {4, 5, 6}, true), c = Tensor::from({3}, {7, 8, 9}, true);
+  build(a, b, c).backward();
+  const std::vector<float> ga = a.grad(), gb = b.grad(), gc = c.grad();
+  a.zero_grad(), b.zero_grad(), c.zero_grad();
+  const Tensor unused = Tensor::from({1}, {0}, true);
+  std::vector<std::pair<TensorImpl*, std::vector<float>>> seen;
+  backward(build(a, b, c), [&](TensorImpl& leaf) { seen.push_back({&leaf, leaf.grad}); });
+  REQUIRE(seen.size() == 3);
+  for (auto& [leaf, grad] : seen) {
+    CHECK(std::count_if(seen.begin(), seen.end(), [&](const auto& s) { return s.first == leaf; }) == 1);
+    CHECK(grad == (leaf == a.impl() ? ga : leaf == b.impl() ? gb : gc));
+  }
+  CHECK_THROWS_WITH(backward(unused, [](TensorImpl&) {}), doctest::Contains("one-element result"));
 }
 
 TEST_CASE("tensor: no-grad scope and detach record nothing") {

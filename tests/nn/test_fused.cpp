@@ -6,6 +6,7 @@
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "nn/atlasnet.h"
+#include "nn/bn_relu_conv.h"
 #include "nn/edge_conv.h"
 #include "nn/init.h"
 #include "nn/knn.h"
@@ -165,6 +166,50 @@ TEST_CASE("patch_input: the factored first decoder layer equals conv on [uv; z],
   gradcheck([&](const std::vector<Tensor>& in) { return patch_input(in[0], in[1], conv); },
             {random_input({1, 2, B * M}, Domain::Any, rng), random_input({B, L}, Domain::Any, rng), conv.weight, conv.bias},
             71);
+}
+
+TEST_CASE("bn_relu_conv: the fused decoder layer equals conv(relu(bn(x))) (train and eval), and passes gradcheck") {
+  for (const bool training : {true, false}) {
+    CAPTURE(training);
+    const int64_t B = 2, C = 6, L = 7, Cout = 4;
+    Rng rng(80, training);
+    const std::vector<float> values = normal_values(B * C * L, rng), R = normal_values(B * Cout * L, rng);
+    Tensor x1 = as_tensor(values, {B, C, L}).set_requires_grad(true), x2 = as_tensor(values, {B, C, L}).set_requires_grad(true);
+    BatchNorm1d bn1(C), bn2(C);
+    Conv1d conv(C, Cout);
+    init_parameters(conv, InitScheme::PyTorch, rng);
+    for (float& v : bn1.weight.values()) v = rng.uniform(-1.5f, 1.5f);
+    uniform_fill(bn1.bias, 0.5f, rng);
+    uniform_fill(bn1.running_mean, 0.3f, rng);
+    for (float& v : bn1.running_var.values()) v = rng.uniform(0.5f, 2.0f);
+    bn2.weight.values() = bn1.weight.values();
+    bn2.bias.values() = bn1.bias.values();
+    bn2.running_mean.values() = bn1.running_mean.values();
+    bn2.running_var.values() = bn1.running_var.values();
+    bn1.train(training);
+    bn2.train(training);
+    auto grad = [](const Tensor& t) { return Tensor::from(t.shape(), t.grad()); };
+    Tensor fused = bn_relu_conv(x1, bn1, conv);
+    fused.backward(as_tensor(R, fused.shape()));
+    const Tensor gw = grad(conv.weight), gb = grad(conv.bias);
+    conv.weight.zero_grad();
+    conv.bias.zero_grad();
+    Tensor composed = conv.forward(relu(bn2.forward(x2)));
+    composed.backward(as_tensor(R, composed.shape()));
+    check_close(fused, composed, "output", 1e-5, 1e-6);
+    check_close(grad(x1), grad(x2), "input gradient", 1e-4, 1e-6);
+    check_close(gw, grad(conv.weight), "conv weight gradient", 1e-4, 1e-6);
+    check_close(gb, grad(conv.bias), "conv bias gradient", 1e-4, 1e-6);
+    check_close(grad(bn1.weight), grad(bn2.weight), "BN weight gradient", 1e-4, 1e-6);
+    check_close(grad(bn1.bias), grad(bn2.bias), "BN bias gradient", 1e-4, 1e-6);
+    check_close(bn1.running_mean, bn2.running_mean, "running mean", 1e-6, 1e-7);
+    check_close(bn1.running_var, bn2.running_var, "running var", 1e-6, 1e-7);
+    conv.weight.zero_grad();
+    conv.bias.zero_grad();
+    gradcheck([&](const std::vector<Tensor>& in) { return bn_relu_conv(in[0], bn1, conv); },
+              {random_input({B, C, L}, Domain::Any, rng), conv.weight, conv.bias, bn1.weight, bn1.bias}, 81, 1e-3f,
+              2e-3, 2e-2);
+  }
 }
 
 TEST_CASE("edge_conv: bad shapes and indices are errors") {

@@ -127,6 +127,37 @@ TEST_CASE("init: both schemes are seeded and follow their distributions") {
   CHECK(hi > 0.99f * bound);
 }
 
+TEST_CASE("adam: updates from a backward hook equal backward then step(), bit for bit") {
+  std::vector<std::vector<float>> after[2];
+  for (int hooked = 0; hooked < 2; ++hooked) {
+    Rng rng(14, 0);
+    Linear l1(5, 7), l2(7, 3);
+    init_parameters(l1, InitScheme::PyTorch, rng);
+    init_parameters(l2, InitScheme::PyTorch, rng);
+    std::vector<std::pair<std::string, Tensor>> params = l1.named_parameters();
+    for (auto& p : l2.named_parameters()) params.push_back(p);
+    Adam opt(params, AdamOptions{1e-2, 0.9, 0.999, 1e-8, 1e-3});
+    for (int step = 0; step < 3; ++step) {
+      Tensor x = random_input({4, 5}, Domain::Any, rng).set_requires_grad(false);
+      Tensor loss = sum(square(l2.forward(relu(l1.forward(x)))));
+      opt.zero_grad();
+      if (hooked) {
+        opt.begin_step();
+        backward(loss, [&](TensorImpl& leaf) {
+          const int64_t s = opt.slot_of(&leaf);
+          REQUIRE(s >= 0);
+          opt.update(size_t(s));
+        });
+      } else {
+        loss.backward();
+        opt.step();
+      }
+    }
+    for (auto& s : opt.slots()) after[hooked].push_back(s.param.values());
+  }
+  CHECK(after[0] == after[1]);
+}
+
 TEST_CASE("adam: StepLR decays by gamma every step_size epochs") {
   CHECK(step_lr(1e-3, 0, 100, 0.8) == 1e-3);
   CHECK(step_lr(1e-3, 99, 100, 0.8) == 1e-3);

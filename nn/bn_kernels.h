@@ -1,0 +1,94 @@
+// bn_kernels.h: BatchNorm's arithmetic for the fused ops of nn/ (edge_conv, bn_relu_conv) — the
+// per-channel statistics, the affine, the running-statistics update and the backward's
+// coefficients, exactly as batch_norm (nn/batchnorm.h) defines them. Internal to nn/.
+#pragma once
+#include <cmath>
+#include <vector>
+
+#include "core/autograd.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "nn/batchnorm.h"
+
+namespace qloss {
+
+inline constexpr int64_t kRowGrain = 16;  // rows (points) per parallel chunk
+
+// Per-channel sums over `rows` rows: body(row, acc) adds row's contribution to acc[0, width).
+// Rows are cut into fixed chunks whose partials are combined in chunk order (deterministic).
+template <class Body>
+std::vector<double> channel_sums(int64_t rows, int64_t width, Body&& body) {
+  const int64_t chunks = chunk_count(rows, kRowGrain);
+  std::vector<double> partial(size_t(chunks * width), 0.0), total(size_t(width), 0.0);
+  parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+    double* acc = partial.data() + (r0 / kRowGrain) * width;
+    for (int64_t r = r0; r < r1; ++r) body(r, acc);
+  });
+  for (int64_t ch = 0; ch < chunks; ++ch)
+    for (int64_t c = 0; c < width; ++c) total[size_t(c)] += partial[size_t(ch * width + c)];
+  return total;
+}
+
+// The BN layer's per-channel affine for this forward: v = y · scale + shift, as batch_norm computes
+// it, from the batch statistics (training: the running statistics are updated as batch_norm does)
+// or from the running statistics (eval).
+struct BnTerms {
+  std::vector<double> mean, rstd;
+  std::vector<float> scale, shift;
+  bool training = false;
+  double n = 0.0;  // values per channel
+};
+
+// sum[c] = Σ y and, after `centred`, Σ (y − mean)²: the two passes of batch_norm's statistics.
+template <class Sum, class Centred>
+BnTerms bn_terms(BatchNorm& bn, int64_t n, Sum&& sum, Centred&& centred) {
+  const int64_t C = bn.channels;
+  BnTerms t{std::vector<double>(size_t(C)), std::vector<double>(size_t(C)), std::vector<float>(size_t(C)),
+            std::vector<float>(size_t(C)), bn.is_training(), double(n)};
+  float *rm = bn.running_mean.data(), *rv = bn.running_var.data();
+  const float *w = bn.weight.data(), *b = bn.bias.data();
+  std::vector<double> var(static_cast<size_t>(C));
+  if (t.training) {
+    QLOSS_CHECK(n > 1, "batch_norm: training needs more than one value per channel");
+    ++bn.num_batches_tracked;
+    const std::vector<double> s = sum();
+    for (int64_t c = 0; c < C; ++c) t.mean[size_t(c)] = s[size_t(c)] / double(n);
+    const std::vector<double> ss = centred(t.mean);
+    for (int64_t c = 0; c < C; ++c) {
+      var[size_t(c)] = ss[size_t(c)] / double(n);
+      rm[c] = float((1.0 - bn.momentum) * rm[c] + bn.momentum * t.mean[size_t(c)]);
+      rv[c] = float((1.0 - bn.momentum) * rv[c] + bn.momentum * var[size_t(c)] * double(n) / double(n - 1));
+    }
+  } else {
+    for (int64_t c = 0; c < C; ++c) t.mean[size_t(c)] = rm[c], var[size_t(c)] = rv[c];
+  }
+  for (int64_t c = 0; c < C; ++c) {
+    const double rstd = 1.0 / std::sqrt(var[size_t(c)] + double(bn.eps));
+    t.rstd[size_t(c)] = rstd;
+    t.scale[size_t(c)] = float(rstd * w[c]);
+    t.shift[size_t(c)] = float(b[c] - t.mean[size_t(c)] * rstd * w[c]);
+  }
+  return t;
+}
+
+// The BN backward's per-channel coefficients, dy = k (g − mg − x̂ mgx), from sums = [Σ g | Σ g x̂];
+// also accumulates dγ = Σ g x̂ and dβ = Σ g.
+struct BnGrad {
+  std::vector<double> k, mg, mgx;
+};
+
+inline BnGrad bn_grad(const BnTerms& t, const std::vector<double>& sums, const Tensor& gamma, float* ggamma,
+                      float* gbeta) {
+  const size_t C = t.mean.size();
+  BnGrad d{std::vector<double>(C), std::vector<double>(C), std::vector<double>(C)};
+  for (size_t c = 0; c < C; ++c) {
+    if (gbeta) gbeta[c] += float(sums[c]);
+    if (ggamma) ggamma[c] += float(sums[C + c]);
+    d.k[c] = double(gamma.data()[c]) * t.rstd[c];
+    d.mg[c] = t.training ? sums[c] / t.n : 0.0;
+    d.mgx[c] = t.training ? sums[C + c] / t.n : 0.0;
+  }
+  return d;
+}
+
+}  // namespace qloss

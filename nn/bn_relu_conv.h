@@ -1,0 +1,17 @@
+// bn_relu_conv.h: one hidden layer of an AtlasNet patch MLP as a single op,
+//   y = conv(ReLU(BN(x)))      x (B, Cin, L) -> y (B, Cout, L), conv a 1x1 Conv1d,
+// that keeps only its input x for the backward and recomputes a = ReLU(BN(x)) there (an
+// elementwise pass) instead of storing BN's and ReLU's outputs: a decoder layer then costs one
+// stored tensor instead of three. Backward (BN in training mode, n = B·L values per channel):
+//   dW = Σ dy aᵀ,  dbias = Σ dy,  da = Wᵀ dy,  dz = da · [a > 0],
+//   dγ = Σ dz x̂,  dβ = Σ dz,  dx = γ rstd (dz − Σdz/n − x̂ Σ(dz x̂)/n)   (eval: dx = γ rstd dz).
+// Its composed twin conv.forward(relu(bn.forward(x))) is the test oracle (tests/nn/test_fused.cpp).
+#pragma once
+#include "nn/batchnorm.h"
+#include "nn/layers.h"
+
+namespace qloss {
+
+Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv);
+
+}  // namespace qloss
