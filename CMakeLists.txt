@@ -14,6 +14,8 @@ endif()
 option(QLOSS_STATIC "Link the qloss binary fully statically" ON)
 option(QLOSS_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 option(QLOSS_TESTS "Build the doctest suites" ON)
+option(QLOSS_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; everything with ASan + UBSan)" OFF)
+option(QLOSS_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (implies QLOSS_STATIC=OFF)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -30,6 +32,24 @@ add_compile_definitions(EIGEN_DONT_PARALLELIZE QLOSS_VERSION="${PROJECT_VERSION}
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
 if(QLOSS_NATIVE)
   add_compile_options(-march=native)
+endif()
+# Fuzzing (tests/fuzz/README.md): every library gets coverage instrumentation and the address and
+# undefined-behaviour sanitizers (any UB aborts); the fuzz_* binaries link libFuzzer's main.
+if(QLOSS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "QLOSS_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ -DQLOSS_FUZZ=ON")
+  endif()
+  set(QLOSS_STATIC OFF)  # the sanitizer runtimes do not link statically
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g -Wno-unknown-warning-option)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# The sanitizer build (.ci/run's second build): any UB aborts the test that hit it. The sanitizer
+# runtimes link only dynamically, so QLOSS_STATIC is off (and its ctest not registered) here.
+if(QLOSS_SANITIZE)
+  set(QLOSS_STATIC OFF)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # Everything includes from the repository root: #include "core/tensor.h".

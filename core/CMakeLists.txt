@@ -1,8 +1,9 @@
 # qloss_core_base: the small utilities that every layer may use (errors, RNG, parallel loops,
-# JSON, safetensors files). geometry/ links only this, never tensors.
+# JSON, atomic file writes, safetensors files). geometry/ links only this, never tensors.
 add_library(qloss_core_base STATIC
   rng.cpp
   json.cpp
+  atomic_file.cpp
   safetensors.cpp
   profile.cpp
 )

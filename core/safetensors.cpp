@@ -6,9 +6,6 @@
 // the header is checked against the bytes that really exist before anything is allocated.
 #include "core/safetensors.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -17,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json.h"
 
@@ -257,6 +255,12 @@ SafetensorsFile parse_safetensors(std::string_view bytes, const std::string& wha
 }
 
 SafetensorsFile load_safetensors(const std::string& path) {
+  // A pipe would block the open and a device may never end: only regular files are read.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  QLOSS_CHECK(!std::filesystem::is_directory(status), path, ": expected a file, found a directory");
+  QLOSS_CHECK(!std::filesystem::exists(status) || std::filesystem::is_regular_file(status), path,
+              ": expected a regular file");
   std::FILE* f = std::fopen(path.c_str(), "rb");
   QLOSS_CHECK(f, "cannot open '", path, "': ", std::strerror(errno));
   std::string bytes;
@@ -320,41 +324,12 @@ void save_safetensors(const std::string& path, const std::vector<ArrayView>& arr
   for (int k = 0; k < 8; ++k)
     length[k] = static_cast<unsigned char>(uint64_t(text.size()) >> (8 * k));
 
-  // Write a temporary file and rename it over path: a crash leaves the old file or the new one.
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  QLOSS_CHECK(f, "cannot write '", path, "': cannot create '", tmp, "': ", std::strerror(errno));
-  errno = 0;
-  bool ok = std::fwrite(length, 1, 8, f) == 8 &&
-            std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  for (size_t i = 0; i < arrays.size() && ok; ++i) {
-    const size_t bytes = size_t(order[i]->end - order[i]->begin);
-    ok = bytes == 0 || std::fwrite(arrays[i].data, 1, bytes, f) == bytes;
-  }
-  ok = ok && std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-  const int err = errno;
-  ok = std::fclose(f) == 0 && ok;
-  if (!ok) {
-    const int e = err ? err : errno;
-    std::remove(tmp.c_str());
-    fail("cannot write '", path, "': ", std::strerror(e));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    std::remove(tmp.c_str());
-    fail("cannot write '", path, "': cannot rename '", tmp, "' over it: ", std::strerror(e));
-  }
-  // The rename is durable only once the folder's entry is on disk too.
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  const std::string dir = parent.empty() ? std::string(".") : parent.string();
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  QLOSS_CHECK(fd >= 0, "cannot sync folder '", dir, "' after writing '", path,
-              "': ", std::strerror(errno));
-  const bool synced = ::fsync(fd) == 0 || errno == EINVAL;  // EINVAL: the FS cannot sync folders
-  const int sync_err = errno;
-  ::close(fd);
-  QLOSS_CHECK(synced, "cannot sync folder '", dir, "' after writing '", path,
-              "': ", std::strerror(sync_err));
+  // A crash leaves the old file or the new one (core/atomic_file.h).
+  AtomicFile f(path);
+  f.write(length, 8);
+  f.write(text.data(), text.size());
+  for (size_t i = 0; i < arrays.size(); ++i) f.write(arrays[i].data, size_t(order[i]->end - order[i]->begin));
+  f.commit();
 }
 
 }  // namespace qloss

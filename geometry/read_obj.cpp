@@ -7,6 +7,7 @@
 #include "geometry/read_obj.h"
 
 #include <algorithm>
+#include <climits>
 #include <istream>
 #include <streambuf>
 #include <vector>
@@ -21,7 +22,7 @@ namespace {
 
 // An istream over bytes already in memory (tinyobjloader reads from a stream).
 struct MemoryBuffer : std::streambuf {
-  explicit MemoryBuffer(const std::string& bytes) {
+  explicit MemoryBuffer(std::string_view bytes) {
     char* begin = const_cast<char*>(bytes.data());
     setg(begin, begin, begin + bytes.size());
   }
@@ -49,45 +50,62 @@ bool starts_element(std::string_view line, char kind) {
   return line.size() >= 2 && line[0] == kind && (line[1] == ' ' || line[1] == '\t');
 }
 
-// Checks what tinyobjloader does not: each "v" line has three finite numbers and each "f" line
-// at least three vertices. Returns the line number of every "f" line, in order.
-std::vector<int64_t> check_lines(std::string_view bytes, const std::string& path) {
+// What check_lines reads itself: the coordinates of every "v" line and the number of every "f" line.
+struct ObjLines {
+  std::vector<double> xyz;  // 3 #V
   std::vector<int64_t> face_lines;
+};
+
+// Checks what tinyobjloader does not: each "v" line has three finite numbers and each "f" line
+// at least three vertices, each starting with an integer in the int range (tinyobjloader reads it
+// with atoi, which would wrap 4294967297 to 1, and read "1x" as 1). The coordinates are kept:
+// tinyobjloader's own number parser reads "0e+400" as NaN (0 times 10^400), so the mesh takes
+// the values parsed here, and only the order of the elements from tinyobjloader.
+ObjLines check_lines(std::string_view bytes, const std::string& path) {
+  ObjLines lines;
   for_each_line(bytes, [&](int64_t number, std::string_view line) {
     const bool vertex = starts_element(line, 'v');
     if (!vertex && !starts_element(line, 'f')) return;
     TextCursor words{line.substr(2), path, '\0', 0, number, number};
     if (!vertex) {
       int corners = 0;
-      while (!words.token().empty()) ++corners;
+      for (std::string_view corner = words.token(); !corner.empty(); corner = words.token(), ++corners) {
+        const std::string_view index = corner.substr(0, corner.find('/'));  // i, i/j, i//k, i/j/k
+        int64_t i = 0;
+        if (!parse_int64(index, i) || i < INT_MIN || i > INT_MAX)
+          words.fail("expected a vertex index (an integer in [", INT_MIN, ", ", INT_MAX, "]), found ", quoted(index));
+      }
       if (corners < 3) words.fail("expected a face with at least 3 vertices, found ", corners);
-      face_lines.push_back(number);
+      lines.face_lines.push_back(number);
       return;
     }
     for (const std::string_view what : {"the vertex x coordinate", "the vertex y coordinate", "the vertex z coordinate"})
-      words.number(what);
+      lines.xyz.push_back(words.number(what));
   });
-  return face_lines;
+  return lines;
 }
 
 struct ObjState {
   std::string path;
-  std::vector<int64_t> face_lines;  // line of each face, for messages
+  ObjLines lines;  // coordinates, and the line of each face for messages
   MeshBuilder mesh;
   size_t faces_seen = 0;
   std::vector<int64_t> corners;
 };
 
-void on_vertex(void* user, double x, double y, double z, double) {
+void on_vertex(void* user, double, double, double, double) {
   ObjState& s = *static_cast<ObjState*>(user);
-  s.mesh.xyz.insert(s.mesh.xyz.end(), {x, y, z});  // finiteness was checked by check_lines
+  const size_t at = s.mesh.xyz.size();
+  QLOSS_CHECK(at < s.lines.xyz.size(), s.path, ": tinyobjloader found a vertex that is not a 'v' line");
+  s.mesh.xyz.insert(s.mesh.xyz.end(), s.lines.xyz.begin() + long(at), s.lines.xyz.begin() + long(at + 3));
 }
 
 void on_face(void* user, tinyobj::index_t* indices, int count) {
   ObjState& s = *static_cast<ObjState*>(user);
-  QLOSS_CHECK(s.faces_seen < s.face_lines.size(), s.path, ": tinyobjloader found a face after line ",
-              s.face_lines.empty() ? 0 : s.face_lines.back(), " that is not an 'f' line");
-  const int64_t line = s.face_lines[s.faces_seen++];
+  const std::vector<int64_t>& face_lines = s.lines.face_lines;
+  QLOSS_CHECK(s.faces_seen < face_lines.size(), s.path, ": tinyobjloader found a face after line ",
+              face_lines.empty() ? 0 : face_lines.back(), " that is not an 'f' line");
+  const int64_t line = face_lines[s.faces_seen++];
   const auto fail_here = [&](const auto&... args) { fail(s.path, ":", line, ": ", args...); };
   const int64_t defined = s.mesh.vertex_count();
   s.corners.resize(size_t(count));
@@ -102,10 +120,13 @@ void on_face(void* user, tinyobj::index_t* indices, int count) {
 }  // namespace
 
 void read_obj(const std::string& path, MatrixX3d& V, MatrixX3i& F) {
-  const std::string bytes = read_file_bytes(path);
+  parse_obj(read_file_bytes(path), path, V, F);
+}
+
+void parse_obj(std::string_view bytes, const std::string& path, MatrixX3d& V, MatrixX3i& F) {
   ObjState state;
   state.path = path;
-  state.face_lines = check_lines(bytes, path);
+  state.lines = check_lines(bytes, path);
   MemoryBuffer buffer(bytes);
   std::istream in(&buffer);
   tinyobj::callback_t callbacks;

@@ -7,6 +7,7 @@
 // file and the line.
 #pragma once
 #include <string>
+#include <string_view>
 
 #include "geometry/mesh.h"
 
@@ -14,5 +15,8 @@ namespace qloss {
 
 // Outputs: V #V by 3 positions, F #F by 3 triangles.
 void read_obj(const std::string& path, MatrixX3d& V, MatrixX3i& F);
+
+// The same from the file's bytes already in memory; `path` only names them in errors.
+void parse_obj(std::string_view bytes, const std::string& path, MatrixX3d& V, MatrixX3i& F);
 
 }  // namespace qloss

@@ -21,7 +21,10 @@ bool is_off_keyword(std::string_view t) {
 }  // namespace
 
 void read_off(const std::string& path, MatrixX3d& V, MatrixX3i& F) {
-  const std::string bytes = read_file_bytes(path);
+  parse_off(read_file_bytes(path), path, V, F);
+}
+
+void parse_off(std::string_view bytes, const std::string& path, MatrixX3d& V, MatrixX3i& F) {
   TextCursor in{bytes, path, '#'};
   const std::string_view keyword = in.token();
   if (!is_off_keyword(keyword)) in.fail("expected the OFF header keyword, found ", quoted(keyword));

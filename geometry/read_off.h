@@ -8,6 +8,7 @@
 // and 4D/nD OFF are refused.
 #pragma once
 #include <string>
+#include <string_view>
 
 #include "geometry/mesh.h"
 
@@ -15,5 +16,8 @@ namespace qloss {
 
 // Outputs: V #V by 3 positions, F #F by 3 triangles.
 void read_off(const std::string& path, MatrixX3d& V, MatrixX3i& F);
+
+// The same from the file's bytes already in memory; `path` only names them in errors.
+void parse_off(std::string_view bytes, const std::string& path, MatrixX3d& V, MatrixX3i& F);
 
 }  // namespace qloss

@@ -140,7 +140,10 @@ void read_body(Source& src, const PlyHeader& h, const std::string& path, MeshBui
 }  // namespace
 
 void read_ply(const std::string& path, MatrixX3d& V, MatrixX3i& F) {
-  const std::string bytes = read_file_bytes(path);
+  parse_ply(read_file_bytes(path), path, V, F);
+}
+
+void parse_ply(std::string_view bytes, const std::string& path, MatrixX3d& V, MatrixX3i& F) {
   const PlyHeader h = read_ply_header(bytes, path);
   MeshBuilder mesh;
   if (h.format == PlyFormat::Ascii) {

@@ -7,6 +7,7 @@
 // ply_header.h.
 #pragma once
 #include <string>
+#include <string_view>
 
 #include "geometry/mesh.h"
 
@@ -14,5 +15,8 @@ namespace qloss {
 
 // Outputs: V #V by 3 positions, F #F by 3 triangles (0 rows for a point cloud).
 void read_ply(const std::string& path, MatrixX3d& V, MatrixX3i& F);
+
+// The same from the file's bytes already in memory; `path` only names them in errors.
+void parse_ply(std::string_view bytes, const std::string& path, MatrixX3d& V, MatrixX3i& F);
 
 }  // namespace qloss

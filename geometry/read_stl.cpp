@@ -17,7 +17,7 @@ constexpr uint64_t kHeaderBytes = 84;  // 80-byte header and the uint32 triangle
 constexpr uint64_t kRecordBytes = 50;  // normal, 3 corners, attribute
 
 // Corners of a binary STL: #corners by 3, three rows per triangle.
-MatrixX3d binary_corners(const std::string& bytes, const std::string& path) {
+MatrixX3d binary_corners(std::string_view bytes, const std::string& path) {
   ByteCursor in{bytes, path};
   in.need(kHeaderBytes, "the 80-byte header and the triangle count");
   in.pos = 80;
@@ -39,7 +39,7 @@ MatrixX3d binary_corners(const std::string& bytes, const std::string& path) {
 }
 
 // Corners of an ASCII STL: #corners by 3, three rows per facet.
-MatrixX3d ascii_corners(const std::string& bytes, const std::string& path) {
+MatrixX3d ascii_corners(std::string_view bytes, const std::string& path) {
   TextCursor in{bytes, path};
   std::vector<double> xyz;
   in.expect("solid");
@@ -68,7 +68,7 @@ MatrixX3d ascii_corners(const std::string& bytes, const std::string& path) {
   return Eigen::Map<const MatrixX3d>(xyz.data(), Eigen::Index(xyz.size() / 3), 3);
 }
 
-bool is_ascii(const std::string& bytes) {
+bool is_ascii(std::string_view bytes) {
   if (bytes.size() < 5 || std::memcmp(bytes.data(), "solid", 5) != 0) return false;
   if (bytes.size() < kHeaderBytes) return true;
   ByteCursor count{bytes, ""};
@@ -79,7 +79,10 @@ bool is_ascii(const std::string& bytes) {
 }  // namespace
 
 void read_stl(const std::string& path, MatrixX3d& V, MatrixX3i& F) {
-  const std::string bytes = read_file_bytes(path);
+  parse_stl(read_file_bytes(path), path, V, F);
+}
+
+void parse_stl(std::string_view bytes, const std::string& path, MatrixX3d& V, MatrixX3i& F) {
   const MatrixX3d C = is_ascii(bytes) ? ascii_corners(bytes, path) : binary_corners(bytes, path);
   Eigen::VectorXi J;
   weld_vertices(C, V, J);

@@ -12,6 +12,7 @@
 // "endsolid name"; several solids may follow one another.
 #pragma once
 #include <string>
+#include <string_view>
 
 #include "geometry/mesh.h"
 
@@ -19,5 +20,8 @@ namespace qloss {
 
 // Outputs: V #V by 3 welded positions, F #F by 3 triangles (one per facet, in file order).
 void read_stl(const std::string& path, MatrixX3d& V, MatrixX3i& F);
+
+// The same from the file's bytes already in memory; `path` only names them in errors.
+void parse_stl(std::string_view bytes, const std::string& path, MatrixX3d& V, MatrixX3i& F);
 
 }  // namespace qloss

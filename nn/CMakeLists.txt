@@ -5,6 +5,7 @@ add_library(qloss_nn STATIC
   batchnorm.cpp
   init.cpp
   adam.cpp
+  finite.cpp
   checkpoint.cpp
   knn.cpp
   edge_conv.cpp

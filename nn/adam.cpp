@@ -2,6 +2,7 @@
 #include "nn/adam.h"
 
 #include <cmath>
+#include <cstring>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -22,9 +23,9 @@ Adam::Adam(std::vector<std::pair<std::string, Tensor>> params, AdamOptions opts)
 
 void Adam::begin_step() { ++steps; }
 
-void Adam::update(size_t slot) {
+bool Adam::update(size_t slot) {
   Slot& s = slots_[slot];
-  if (!s.param.has_grad()) return;
+  if (!s.param.has_grad()) return true;
   const double bc1 = 1.0 - std::pow(options.beta1, double(steps));
   const double bc2_sqrt = std::sqrt(1.0 - std::pow(options.beta2, double(steps)));
   const float b1 = float(options.beta1), b2 = float(options.beta2), one_b1 = float(1.0 - options.beta1),
@@ -32,15 +33,27 @@ void Adam::update(size_t slot) {
               neg_step = float(-(options.lr / bc1)), bc2s = float(bc2_sqrt);
   float *p = s.param.data(), *m = s.exp_avg.data(), *v = s.exp_avg_sq.data();
   const float* g = s.param.grad().data();
-  parallel_for(s.param.numel(), 1 << 14, [&](int64_t b, int64_t e) {
+  constexpr int64_t kGrain = 1 << 14;
+  // A chunk is flagged when a gradient or an updated parameter is NaN or ±Inf (exponent all ones).
+  std::vector<uint8_t> bad(size_t(chunk_count(s.param.numel(), kGrain)), 0);
+  parallel_for(s.param.numel(), kGrain, [&](int64_t b, int64_t e) {
+    uint32_t flag = 0;
     for (int64_t i = b; i < e; ++i) {
       const float gi = wd != 0.0f ? g[i] + wd * p[i] : g[i];
       m[i] = m[i] * b1 + one_b1 * gi;
       v[i] = v[i] * b2 + one_b2 * gi * gi;
       const float denom = std::sqrt(v[i]) / bc2s + eps;
       p[i] = p[i] + neg_step * m[i] / denom;
+      uint32_t gb, pb;
+      std::memcpy(&gb, g + i, sizeof gb);
+      std::memcpy(&pb, p + i, sizeof pb);
+      flag |= uint32_t((gb & 0x7f800000u) == 0x7f800000u) | uint32_t((pb & 0x7f800000u) == 0x7f800000u);
     }
+    bad[size_t(b / kGrain)] = uint8_t(flag);
   });
+  for (uint8_t f : bad)
+    if (f) return false;
+  return true;
 }
 
 void Adam::step() {

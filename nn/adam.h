@@ -30,7 +30,9 @@ class Adam {
   // step() in pieces, bit for bit the same: begin_step() once (t ← t + 1), then update(i) for
   // each slot — e.g. from backward(root, hook) as each gradient completes (tools/train_step.cpp).
   void begin_step();
-  void update(size_t slot);                 // skipped when the parameter has no gradient
+  // Returns false when a gradient element or an updated parameter is NaN or ±Inf (checked in the
+  // same pass); skipped (true) when the parameter has no gradient.
+  bool update(size_t slot);
   int64_t slot_of(const TensorImpl* param) const;  // −1 when not one of this optimiser's
 
   struct Slot {

@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/ops.h"
+#include "core/profile.h"
 
 namespace qloss {
 
@@ -26,7 +27,10 @@ Encoder::Encoder(const ModelConfig& c) : dgcnn(c.k, c.edge_widths, c.embedding),
   register_module("2", bn);
 }
 
-Tensor Encoder::forward(const Tensor& x) { return relu(bn.forward(fc.forward(dgcnn.forward(x)))); }
+Tensor Encoder::forward(const Tensor& x) {
+  StageTimer timer("encoder convs");  // for `qloss bench`: what the DGCNN's own stages leave (Linear, BN, ReLU)
+  return relu(bn.forward(fc.forward(dgcnn.forward(x))));
+}
 
 static const ModelConfig& checked(const ModelConfig& c) {
   QLOSS_CHECK(c.patches >= 1 && c.points % c.patches == 0, "model: ", c.points, " output points are not a multiple of ",

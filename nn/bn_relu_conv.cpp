@@ -55,14 +55,7 @@ Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
   Tensor y = empty_like_shape({B, Cout, L});
   Gemm{.M = Cout, .N = L, .K = C, .batches = B, .stride_b = C * L, .stride_c = Cout * L, .accumulate = false}.run(
       conv.weight.data(), a.data(), y.data());
-  if (conv.bias.defined()) {
-    float* Y = y.data();
-    const float* bias = conv.bias.data();
-    parallel_for(B * Cout, 16, [&](int64_t r0, int64_t r1) {
-      for (int64_t r = r0; r < r1; ++r)
-        for (int64_t l = 0; l < L; ++l) Y[r * L + l] += bias[r % Cout];
-    });
-  }
+  if (conv.bias.defined()) add_channel_bias(y.data(), conv.bias.data(), B, Cout, L);
 
   const Tensor weight = conv.weight, bias = conv.bias, gamma = bn.weight, beta = bn.bias;
   std::vector<Tensor> inputs{x, weight, gamma, beta};
@@ -75,15 +68,7 @@ Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
       Gemm{.trans_b = true, .M = Cout, .N = C, .K = L, .batches = B, .stride_a = Cout * L, .stride_b = C * L,
            .sum_batches = true}
           .run(g, a.data(), gw);
-    if (float* gb = bias.defined() ? grad_or_null(bias) : nullptr)
-      parallel_for(Cout, 16, [&](int64_t c0, int64_t c1) {
-        for (int64_t c = c0; c < c1; ++c) {
-          double s = 0.0;
-          for (int64_t b = 0; b < B; ++b)
-            for (int64_t l = 0; l < L; ++l) s += g[(b * Cout + c) * L + l];
-          gb[c] += float(s);
-        }
-      });
+    if (float* gb = bias.defined() ? grad_or_null(bias) : nullptr) add_channel_sums(g, gb, B, Cout, L);
     float* gx = grad_or_null(x);
     float *ggamma = grad_or_null(gamma), *gbeta = grad_or_null(beta);
     if (!gx && !ggamma && !gbeta) return;

@@ -4,7 +4,6 @@
 #include <algorithm>
 
 #include "core/error.h"
-#include "core/safetensors.h"
 
 namespace qloss {
 
@@ -46,9 +45,13 @@ static const Array& expect(const SafetensorsFile& f, const std::string& path, co
   return a;
 }
 
-// Every check runs before anything is copied, so a refused file leaves the model untouched.
 std::map<std::string, std::string> load_checkpoint(const std::string& path, Module& model, Adam* optimizer) {
-  const SafetensorsFile f = load_safetensors(path);
+  return load_checkpoint(load_safetensors(path), path, model, optimizer);
+}
+
+// Every check runs before anything is copied, so a refused file leaves the model untouched.
+std::map<std::string, std::string> load_checkpoint(const SafetensorsFile& f, const std::string& path,
+                                                   Module& model, Adam* optimizer) {
   std::vector<std::string> known;
   std::vector<std::pair<const Array*, Tensor>> tensors;
   std::vector<std::pair<const Array*, int64_t*>> counters;

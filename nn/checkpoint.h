@@ -13,6 +13,7 @@
 #include <map>
 #include <string>
 
+#include "core/safetensors.h"
 #include "nn/adam.h"
 #include "nn/module.h"
 
@@ -25,5 +26,9 @@ void save_checkpoint(const std::string& path, const Module& model, const Adam* o
 // shapes and dtypes (an error names the first tensor that differs). With an optimiser, its state
 // must be in the file too. Returns the file's metadata.
 std::map<std::string, std::string> load_checkpoint(const std::string& path, Module& model, Adam* optimizer);
+
+// The same from a file already parsed (parse_safetensors); `what` names it in errors.
+std::map<std::string, std::string> load_checkpoint(const SafetensorsFile& file, const std::string& what,
+                                                   Module& model, Adam* optimizer);
 
 }  // namespace qloss

@@ -119,53 +119,50 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
            const float* PQ = pq->data();
            const int32_t* NB = nbr->data();
            float *gf = grad_or_null(feat), *gw = grad_or_null(weight);
-           // A[r, c]: the first neighbour slot whose value is the output (NaN: the first NaN) — the
-           // slots are visited last to first, so the lowest matching one is written last.
+           // One pass per row: A[r, c], the first neighbour slot whose value is the output (NaN: the
+           // first NaN; slots visited last to first, so the lowest match is written last) and y* =
+           // P_r + Q_A there; then dv = dL/d(BN output) at that edge, and sums = [Σ dv | Σ dv x̂].
            std::vector<uint16_t> arg(size_t(rows * C));
+           std::vector<float> dv(size_t(rows * C));
            uint16_t* A = arg.data();
-           parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+           const std::vector<double> sums = channel_sums(rows, 2 * C, [&](int64_t r, double* acc) {
              const float *scale = t.scale.data(), *shift = t.shift.data();
-             for (int64_t r = r0; r < r1; ++r) {
-               const float *p = PQ + r * 2 * C, *h = H + r * C;
-               uint16_t* a = A + r * C;
-               for (int64_t j = k - 1; j >= 0; --j) {
-                 const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
-                 for (int64_t c = 0; c < C; ++c) {
-                   const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
-                   a[c] = (v == h[c] || (v != v && h[c] != h[c])) ? uint16_t(j) : a[c];
-                 }
+             const float *p = PQ + r * 2 * C, *h = H + r * C;
+             uint16_t* a = A + r * C;
+             float* ystar = scratch(C);
+             for (int64_t j = k - 1; j >= 0; --j) {
+               const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
+               for (int64_t c = 0; c < C; ++c) {
+                 const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
+                 const bool hit = v == h[c] || (v != v && h[c] != h[c]);
+                 a[c] = hit ? uint16_t(j) : a[c];
+                 ystar[c] = hit ? p[c] + q[c] : ystar[c];
                }
              }
-           });
-           // dv = dL/d(BN output) at the argmax edge of each (r, c); sums = [Σ dv | Σ dv x̂].
-           std::vector<float> dv(size_t(rows * C));
-           const std::vector<double> sums = channel_sums(rows, 2 * C, [&](int64_t r, double* acc) {
-             const float* p = PQ + r * 2 * C;
              for (int64_t c = 0; c < C; ++c) {
-               const float y = p[c] + PQ[int64_t(NB[r * k + A[r * C + c]]) * 2 * C + C + c];
-               const float v = std::fma(y, t.scale[size_t(c)], t.shift[size_t(c)]);
-               const float d = g[r * C + c] * (v > 0.0f ? 1.0f : slope);
+               const float d = g[r * C + c] * (h[c] > 0.0f ? 1.0f : slope);  // leaky keeps the sign
                dv[size_t(r * C + c)] = d;
                acc[c] += d;
-               acc[C + c] += double(d) * ((double(y) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
+               acc[C + c] += double(d) * ((double(ystar[c]) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
              }
            });
            const BnGrad bg = bn_grad(t, sums, gamma, grad_or_null(gamma), grad_or_null(beta));
            if (!gf && !gw) return;
 
            // Per target point j: cnt_j incoming edges, G_j = Σ dv routed to j, SP_j = Σ_{i→j} P_i.
-           // One task per (shape, block of 16 channels) walks all edges in order: no write conflicts.
-           const int64_t blocks = (C + 15) / 16;
-           std::vector<double> G(size_t(rows * C), 0.0), SP(size_t(rows * C), 0.0);
+           // One task per (shape, block of 64 channels) walks all edges in order: no write conflicts.
+           // Float sums of ~k terms: these are the small correction terms of the BN backward.
+           const int64_t blocks = (C + 63) / 64;
+           std::vector<float> G(size_t(rows * C), 0.0f), SP(size_t(rows * C), 0.0f);
            std::vector<int32_t> cnt(size_t(rows), 0);
            for (int64_t e = 0; e < rows * k; ++e) ++cnt[size_t(NB[e])];
            parallel_for(B * blocks, 1, [&](int64_t t0, int64_t t1) {
              for (int64_t task = t0; task < t1; ++task) {
-               const int64_t b = task / blocks, c0 = (task % blocks) * 16, c1 = std::min(C, c0 + 16);
+               const int64_t b = task / blocks, c0 = (task % blocks) * 64, c1 = std::min(C, c0 + 64);
                for (int64_t r = b * N; r < (b + 1) * N; ++r) {
                  const float* p = PQ + r * 2 * C;
                  for (int64_t j = 0; j < k; ++j) {
-                   double* sp = SP.data() + int64_t(NB[r * k + j]) * C;
+                   float* sp = SP.data() + int64_t(NB[r * k + j]) * C;
                    for (int64_t c = c0; c < c1; ++c) sp[c] += p[c];
                  }
                  for (int64_t c = c0; c < c1; ++c) G[size_t(int64_t(NB[r * k + A[r * C + c]]) * C + c)] += dv[size_t(r * C + c)];
@@ -176,10 +173,10 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
            // dQ_j = k (G_j − cnt_j mg − mgx rstd (SP_j + cnt_j (Q_j − mean))).
            std::vector<float> dpq(size_t(rows * 2 * C));
            parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-             std::vector<double> sq(static_cast<size_t>(C));
+             std::vector<float> sq(static_cast<size_t>(C));
              for (int64_t r = r0; r < r1; ++r) {
                const float* p = PQ + r * 2 * C;
-               std::fill(sq.begin(), sq.end(), 0.0);
+               std::fill(sq.begin(), sq.end(), 0.0f);
                for (int64_t j = 0; j < k; ++j) {
                  const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
                  for (int64_t c = 0; c < C; ++c) sq[size_t(c)] += q[c];

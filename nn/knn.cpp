@@ -44,17 +44,26 @@ Indices knn(const Tensor& feat, int64_t k) {
         // One pass keeping the k best so far sorted by (distance, index): a later point enters only
         // when strictly closer than the current k-th, so equal distances keep the lower index.
         int64_t held = 0;
-        for (int64_t j = 0; j < N; ++j) {
-          const float dj = d[j];
-          if (held == k && !(dj < best[size_t(k - 1)])) continue;
-          int64_t at = held < k ? held++ : k - 1;
-          while (at > 0 && dj < best[size_t(at - 1)]) {
-            best[size_t(at)] = best[size_t(at - 1)];
-            order[size_t(at)] = order[size_t(at - 1)];
-            --at;
+        for (int64_t j0 = 0; j0 < N; j0 += 16) {
+          const int64_t j1 = std::min(N, j0 + 16);
+          if (held == k && j1 - j0 == 16) {  // screen 16 at a time: most blocks hold no closer point
+            const float worst = best[size_t(k - 1)];
+            int closer = 0;
+            for (int t = 0; t < 16; ++t) closer += d[j0 + t] < worst;
+            if (closer == 0) continue;
           }
-          best[size_t(at)] = dj;
-          order[size_t(at)] = int32_t(j);
+          for (int64_t j = j0; j < j1; ++j) {
+            const float dj = d[j];
+            if (held == k && !(dj < best[size_t(k - 1)])) continue;
+            int64_t at = held < k ? held++ : k - 1;
+            while (at > 0 && dj < best[size_t(at - 1)]) {
+              best[size_t(at)] = best[size_t(at - 1)];
+              order[size_t(at)] = order[size_t(at - 1)];
+              --at;
+            }
+            best[size_t(at)] = dj;
+            order[size_t(at)] = int32_t(j);
+          }
         }
         int64_t* o = out.data.data() + ((b * N) + i0 + r) * k;
         for (int64_t j = 0; j < k; ++j) o[j] = order[size_t(j)];

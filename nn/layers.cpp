@@ -53,6 +53,24 @@ void PointwiseConv::reset_parameters(Rng& rng) {
   if (bias.defined()) uniform_fill(bias, bound, rng);
 }
 
+void add_channel_bias(float* y, const float* bias, int64_t B, int64_t C, int64_t L) {
+  parallel_for(B * C, 16, [&](int64_t r0, int64_t r1) {
+    for (int64_t r = r0; r < r1; ++r)
+      for (int64_t l = 0; l < L; ++l) y[r * L + l] += bias[r % C];
+  });
+}
+
+void add_channel_sums(const float* g, float* sums, int64_t B, int64_t C, int64_t L) {
+  parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      double s = 0.0;
+      for (int64_t b = 0; b < B; ++b)
+        for (int64_t l = 0; l < L; ++l) s += g[(b * C + c) * L + l];
+      sums[c] += float(s);
+    }
+  });
+}
+
 // y (B, Cout, L) = W x_b + bias with the (Cout, Cin) weight used in place: one op, no copies.
 //   dx_b = Wᵀ dy_b,   dW = Σ_b dy_b x_bᵀ,   dbias = Σ_b Σ_l dy_b
 static Tensor conv1x1(const Tensor& x, const Tensor& weight, const Tensor& bias, int64_t Cout, int64_t Cin) {
@@ -60,14 +78,7 @@ static Tensor conv1x1(const Tensor& x, const Tensor& weight, const Tensor& bias,
   Tensor y = empty_like_shape({B, Cout, L});
   Gemm{.M = Cout, .N = L, .K = Cin, .batches = B, .stride_b = Cin * L, .stride_c = Cout * L, .accumulate = false}.run(
       weight.data(), x.data(), y.data());
-  if (bias.defined()) {
-    float* py = y.data();
-    const float* pb = bias.data();
-    parallel_for(B * Cout, 16, [&](int64_t r0, int64_t r1) {
-      for (int64_t r = r0; r < r1; ++r)
-        for (int64_t l = 0; l < L; ++l) py[r * L + l] += pb[r % Cout];
-    });
-  }
+  if (bias.defined()) add_channel_bias(y.data(), bias.data(), B, Cout, L);
   std::vector<Tensor> inputs{x, weight};
   if (bias.defined()) inputs.push_back(bias);
   record(y, "conv1x1", inputs, [x, weight, bias, B, L, Cout, Cin](TensorImpl& out) {
@@ -79,15 +90,7 @@ static Tensor conv1x1(const Tensor& x, const Tensor& weight, const Tensor& bias,
       Gemm{.trans_b = true, .M = Cout, .N = Cin, .K = L, .batches = B, .stride_a = Cout * L, .stride_b = Cin * L,
            .sum_batches = true}
           .run(g, x.data(), gw);
-    if (float* gb = bias.defined() ? grad_or_null(bias) : nullptr)
-      parallel_for(Cout, 16, [&](int64_t c0, int64_t c1) {
-        for (int64_t c = c0; c < c1; ++c) {
-          double s = 0.0;
-          for (int64_t b = 0; b < B; ++b)
-            for (int64_t l = 0; l < L; ++l) s += g[(b * Cout + c) * L + l];
-          gb[c] += float(s);
-        }
-      });
+    if (float* gb = bias.defined() ? grad_or_null(bias) : nullptr) add_channel_sums(g, gb, B, Cout, L);
   });
   return y;
 }

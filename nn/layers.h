@@ -45,6 +45,11 @@ class Conv2d : public PointwiseConv {
       : PointwiseConv(in_channels, out_channels, bias, 2) {}
 };
 
+// For (B, C, L) channel-first data: y[b, c, l] += bias[c], and sums[c] += Σ_{b, l} g[b, c, l]
+// (in double, in (b, l) order) — the bias of a pointwise conv, forward and backward.
+void add_channel_bias(float* y, const float* bias, int64_t B, int64_t C, int64_t L);
+void add_channel_sums(const float* g, float* sums, int64_t B, int64_t C, int64_t L);
+
 // Fill t with U(-bound, bound) from rng, in element order.
 void uniform_fill(Tensor& t, float bound, Rng& rng);
 // Fill t with N(mean, std) from rng, in element order.

@@ -3,6 +3,7 @@ add_library(qloss_tools STATIC
   cli.cpp
   memory.cpp
   bench.cpp
+  bench_step.cpp
   image.cpp
   png.cpp
   deflate.cpp
@@ -30,6 +31,8 @@ add_library(qloss_tools STATIC
   eval_cmd.cpp
 )
 target_link_libraries(qloss_tools PUBLIC qloss_nn qloss_losses)
+# `qloss bench` finds the shared benchmark mesh beside the checkout when nothing nearer has it.
+set_source_files_properties(bench_step.cpp PROPERTIES COMPILE_DEFINITIONS QLOSS_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 
 add_executable(qloss main.cpp)
 target_link_libraries(qloss PRIVATE qloss_tools)

@@ -1,5 +1,12 @@
 // bench.cpp: `qloss bench` — measured performance, never a timed unit test.
 //
+//   qloss bench [--preset paper] [--batch 4] [--points 2500] [--threads T] [--steps 5] [--warmup 2]
+//               [--mesh FILE] [--json FILE]
+// times full training steps — tools/train_step.h's train_step(), exactly what `qloss train` runs —
+// on the input ../shared/bench/bench_step.py builds for PyTorch (tools/bench_step.h), and reports
+// the median / min / max step time, the median step's stages (core/profile.h), GFLOP/s against the
+// machine's sgemm speed, and the peak resident memory.
+//
 //   qloss bench --chamfer [--batch 16] [--points 2500] [--threads T] [--reps 5] [--json FILE]
 // times the Chamfer distance forward + backward on random points in the unit cube (as
 // ../shared/bench/bench_chamfer.py does for PyTorch's dense version) and reports the median over
@@ -7,56 +14,103 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <vector>
 
 #include "core/error.h"
+#include "core/json.h"
 #include "core/parallel.h"
+#include "core/profile.h"
 #include "core/rng.h"
 #include "losses/chamfer.h"
+#include "nn/init.h"
+#include "tools/bench_step.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
 #include "tools/memory.h"
+#include "tools/train_step.h"
 
 namespace qloss {
 
 static const char* kBenchUsage =
-    "usage: qloss bench --chamfer [--batch B] [--points N] [--threads T] [--reps R] [--json FILE]";
+    "usage: qloss bench [--preset paper|lite] [--batch B] [--points N] [--threads T] [--steps S] [--warmup W]\n"
+    "                   [--mesh FILE] [--json FILE]\n"
+    "       qloss bench --chamfer [--batch B] [--points N] [--threads T] [--reps R] [--json FILE]";
+
+// The stages of a step, in order, as the StageTimer scopes name them, and what each one covers.
+// Stages are flat (core/profile.h): an inner scope's time is taken out of the outer one.
+struct StageInfo {
+  const char* name;
+  const char* covers;
+};
+static const StageInfo kStages[] = {
+    {"knn", "k nearest neighbours of each EdgeConv layer in its input's feature space (forward only)"},
+    {"edge features", "the EdgeConv layers: the edge features [f_i, f_j - f_i] of every point and neighbour\n"
+                      "                  through the 1x1 conv, batch norm, LeakyReLU, max over the neighbours\n"
+                      "                  (one fused op per layer, nn/edge_conv.h)"},
+    {"encoder convs", "the rest of the encoder: conv5, batch norm, LeakyReLU, max over the points; Linear,\n"
+                      "                  batch norm, ReLU"},
+    {"decoder", "the AtlasNet forward: random uv, the patch MLPs, concatenation"},
+    {"loss", "Chamfer (both nearest-neighbour searches) and quadric loss, forward"},
+    {"backward", "zero_grad and the reverse sweep of the tape: every op's gradient"},
+    {"optimiser", "the Adam step"},
+    {"other", "the rest of the step, outside every stage timer (e.g. the finiteness checks)"},
+};
 
 static const char* kBenchHelp =
     "Measure performance.\n\n%s\n\n"
-    "  --chamfer       time the Chamfer distance, forward + backward (the only mode so far)\n"
-    "  --batch B       batch size (default 16)\n"
-    "  --points N      points per set, N = M (default 2500)\n"
+    "Training step (the default): the median time of a full training step as `qloss train` runs it\n"
+    "(tools/train_step.cpp): forward (DGCNN encoder, AtlasNet decoder with random uv), Chamfer +\n"
+    "quadric loss with weights 1 and 1 and the paper code's reduction (sum over points, mean over the\n"
+    "batch: dg_atlasnet.py's chamfer_quadric), backward, Adam at lr 1e-4. The model starts from the\n"
+    "paper's initialisation; W warm-up steps, then S timed steps, alternating two batches. Input as\n"
+    "../shared/bench/bench_step.py: the 2500-vertex ABC mesh data/abc/nitinagarwal__QuadricLoss/\n"
+    "sample.obj from ../shared (found under $QLOSS_SHARED, beside the binary, or beside the checkout;\n"
+    "a generated part when it is absent, and the output says so), as B copies randomly rotated,\n"
+    "scaled by U(0.5, 1.5) along x and z and normalised to the unit sphere, with their vertex\n"
+    "quadrics. N < 2500: a random vertex subset; N > 2500: the mesh refined to N vertices by\n"
+    "longest-edge bisection. Output points: N rounded down to a multiple of the 25 patches.\n\n"
+    "  --preset P      paper (default) or lite (see `qloss train --help`)\n"
+    "  --batch B       shapes per step (default 4, at least 2 for batch norm; --chamfer: 16, at least 1)\n"
+    "  --points N      input points per shape (default 2500; at least 25 and k)\n"
     "  --threads T     OpenMP threads (default: all cores)\n"
-    "  --reps R        timed runs after one warm-up; the median is reported (default 5)\n"
+    "  --steps S       timed steps (default 5)\n"
+    "  --warmup W      untimed steps first (default 2)\n"
+    "  --mesh FILE     the mesh to copy instead of the shared sample.obj ('part': the generated one)\n"
     "  --json FILE     also write the figures as JSON\n\n"
-    "Compare with PyTorch on the same machine, same thread count, back to back:\n"
+    "Reported: median / min / max step time; the stages of the median step (the lower middle one for\n"
+    "even S), from core/profile.h's stage timers:\n"
+    "%s\n"
+    "FLOP per step: the naive count (the composed model's matrix products, 2 FLOP per multiply-add, x3\n"
+    "for forward + backward, k-NN forward only; 172.3 GFLOP for the paper model at B = 4, N = 2500, as\n"
+    "the baseline README) and the count qloss executes (formulas in tools/bench_step.h), as GFLOP/s,\n"
+    "against the sgemm speed of a 2048^3 product through core's matmul at T threads (median of 3).\n"
+    "Peak RSS: the process's high-water mark after the steps (bench_step.py reports ru_maxrss).\n\n"
+    "Compare with PyTorch on the same machine, nothing else running, back to back, same T:\n"
+    "  qloss bench --preset paper --batch 4 --threads 1\n"
+    "  (cd ../shared/bench && ./run_baseline.sh 1 bench_step.py --batch 4 --json torch_1.json)\n"
+    "  qloss bench --preset paper --batch 4 --threads 2\n"
+    "  (cd ../shared/bench && ./run_baseline.sh 2 bench_step.py --batch 4 --json torch_2.json)\n"
+    "run_baseline.sh is PyTorch at its best (glibc keeps freed memory: faster, more RSS); its default\n"
+    "memory mode, the fair reference for peak RSS:\n"
+    "  (cd ../shared/bench && OMP_NUM_THREADS=T /usr/bin/python3 bench_step.py --batch 4 --threads T)\n"
+    "bench_step.py has no lite model (its encoder widths are fixed). tools/scripts/bench_compare.sh\n"
+    "runs the whole comparison and writes a Markdown table.\n\n"
+    "Chamfer (--chamfer): the Chamfer distance forward + backward on random points in the unit cube,\n"
+    "N = M; the median of R timed runs (default 5) after one warm-up, and the peak memory added by one\n"
+    "run. Compare with:\n"
     "  ../shared/bench/run_baseline.sh T bench_chamfer.py --batch 16 --points 2500\n";
 
-static double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+static std::string stage_help() {
+  std::string s;
+  for (const StageInfo& st : kStages)
+    s += "  " + std::string(st.name) + std::string(16 - std::strlen(st.name), ' ') + st.covers + "\n";
+  return s;
 }
 
-static double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
-static int bench_command(int argc, char** argv) {
-  Args args(argc, argv, 2);
-  if (args.help()) {
-    std::printf(kBenchHelp, kBenchUsage);
-    return 0;
-  }
-  const bool chamfer_mode = args.flag("chamfer");
-  const int64_t B = args.integer("batch", 16, 1, 4096), N = args.integer("points", 2500, 1, 1 << 22);
-  const int64_t threads = args.integer("threads", num_threads(), 1, 1024), reps = args.integer("reps", 5, 1, 1000);
-  const std::string json = args.text("json", "");
-  args.finish();
-  if (!chamfer_mode) throw UsageError("choose what to measure: --chamfer");
+static int chamfer_mode(int64_t B, int64_t N, int64_t threads, int64_t reps, const std::string& json) {
   set_num_threads(int(threads));
-
   Rng rng(0, 0);
   std::vector<double> fwd, bwd, total;
   int64_t added = 0;
@@ -92,6 +146,181 @@ static int bench_command(int argc, char** argv) {
   return 0;
 }
 
-const Command kBenchCommand{"bench", kBenchUsage, "measure performance (Chamfer forward + backward)", bench_command};
+struct StepOptions {
+  ModelConfig model;
+  int64_t B = 4, N = 2500, threads = 1, steps = 5, warmup = 2;
+  std::string mesh, json;
+};
+
+struct StepTiming {
+  double seconds = 0.0;
+  std::vector<std::pair<std::string, double>> stages;  // as profile_read() gives them
+};
+
+// The stages of one step in kStages order (stages the table does not know follow), with "other"
+// the step time no stage covers.
+static std::vector<std::pair<std::string, double>> ordered_stages(const StepTiming& step) {
+  std::vector<std::pair<std::string, double>> out, rest = step.stages;
+  double covered = 0.0;
+  for (const auto& [name, seconds] : rest) covered += seconds;
+  for (const StageInfo& st : kStages) {
+    auto it = std::find_if(rest.begin(), rest.end(), [&](const auto& s) { return s.first == st.name; });
+    if (it != rest.end()) {
+      out.push_back(*it);
+      rest.erase(it);
+    } else if (std::string(st.name) == "other") {
+      out.insert(out.end(), rest.begin(), rest.end());
+      out.emplace_back("other", step.seconds - covered);
+    } else {
+      out.emplace_back(st.name, 0.0);
+    }
+  }
+  return out;
+}
+
+static void write_step_json(const StepOptions& o, const BenchInput& in, const std::vector<StepTiming>& steps,
+                            const StepTiming& mid, double med, const StepFlops& flops, double sgemm, double rss_mb,
+                            int64_t params) {
+  Json j = Json::object();
+  j.set("what", Json::string("train_step"));
+  j.set("preset", Json::string(o.model.preset));
+  j.set("params", Json::integer(params));
+  j.set("batch", Json::integer(o.B));
+  j.set("points", Json::integer(o.N));
+  j.set("output_points", Json::integer(o.model.points));
+  j.set("patches", Json::integer(o.model.patches));
+  j.set("k", Json::integer(o.model.k));
+  j.set("threads", Json::integer(o.threads));
+  j.set("warmup", Json::integer(o.warmup));
+  j.set("steps", Json::integer(o.steps));
+  j.set("input", Json::string(in.source));
+  j.set("input_points", Json::string(in.points));
+  j.set("loss", Json::string("chamfer=1,quadric=1"));
+  j.set("reduction", Json::string("paper"));
+  j.set("lr", Json::number(1e-4));
+  Json times = Json::array();
+  for (const StepTiming& s : steps) times.push_back(Json::number(s.seconds));
+  j.set("step_s", times);
+  j.set("median_s", Json::number(med));
+  const auto [fastest, slowest] =
+      std::minmax_element(steps.begin(), steps.end(), [](auto& a, auto& b) { return a.seconds < b.seconds; });
+  j.set("min_s", Json::number(fastest->seconds));
+  j.set("max_s", Json::number(slowest->seconds));
+  Json stages = Json::object();
+  for (const auto& [name, seconds] : ordered_stages(mid)) stages.set(name, Json::number(seconds));
+  j.set("median_step_s", Json::number(mid.seconds));
+  j.set("stages_s", stages);
+  j.set("flop_naive", Json::number(flops.naive));
+  j.set("flop_executed", Json::number(flops.executed));
+  j.set("gflops_naive", Json::number(flops.naive / med * 1e-9));
+  j.set("gflops_executed", Json::number(flops.executed / med * 1e-9));
+  j.set("sgemm_gflops", Json::number(sgemm));
+  j.set("peak_rss_mb", Json::number(rss_mb));
+  std::ofstream out(o.json);
+  out << to_json(j, 1) << "\n";
+  if (!out) throw Error("cannot write " + o.json);
+}
+
+static int step_mode(const StepOptions& o) {
+  set_num_threads(int(o.threads));
+  const BenchInput in = bench_input(o.mesh, o.B, o.N, 0);
+  AutoEncoder model(o.model);
+  Rng init_rng(0, 1);
+  init_parameters(model, InitScheme::Paper, init_rng);
+  model.train();
+  Adam opt(model.named_parameters(), AdamOptions{1e-4, 0.9, 0.999, 1e-8, 0.0});
+  const LossWeights weights{1.0, 1.0};
+  std::printf("qloss bench: training step, %s model (%lld parameters), batch %lld, threads %lld\n",
+              o.model.preset.c_str(), (long long)model.parameter_count(), (long long)o.B, (long long)o.threads);
+  std::printf("input:  %s\n        %lld copies, %s; %lld output points (%lld patches x %lld)\n", in.source.c_str(),
+              (long long)o.B, in.points.c_str(), (long long)o.model.points, (long long)o.model.patches,
+              (long long)(o.model.points / o.model.patches));
+  std::printf("steps:  %lld warm-up, %lld timed, two batches alternating; loss chamfer=1, quadric=1 (paper "
+              "reduction); Adam lr 1e-4\n\n",
+              (long long)o.warmup, (long long)o.steps);
+
+  profile_enable(true);
+  std::vector<StepTiming> steps;
+  for (int64_t i = 0; i < o.warmup + o.steps; ++i) {
+    Rng uv = Rng(0, 4).split(uint64_t(i));
+    const std::string where = "bench step " + std::to_string(i + 1);
+    profile_reset();
+    const auto t0 = std::chrono::steady_clock::now();
+    const LossValues v = train_step(model, opt, in.batches[size_t(i % 2)], uv, weights, Reduction::PaperSum, where);
+    StepTiming s{seconds_since(t0), profile_read()};
+    std::printf("%-7s %3lld  %8.3f s  ", i < o.warmup ? "warm-up" : "step", (long long)(i + 1), s.seconds);
+    for (const auto& [name, value] : v.terms) std::printf(" %s %.5g", name.c_str(), value);
+    std::printf("\n");
+    std::fflush(stdout);
+    if (i >= o.warmup) steps.push_back(std::move(s));
+  }
+  profile_enable(false);
+  const double rss_mb = double(peak_resident_bytes()) / (1024.0 * 1024.0);
+
+  std::vector<double> seconds;
+  for (const StepTiming& s : steps) seconds.push_back(s.seconds);
+  const double med = median(seconds);
+  std::vector<StepTiming> sorted = steps;
+  std::sort(sorted.begin(), sorted.end(), [](auto& a, auto& b) { return a.seconds < b.seconds; });
+  const StepTiming& mid = sorted[(sorted.size() - 1) / 2];
+  const StepFlops flops = step_flops(o.model, o.B, o.N);
+  const double sgemm = sgemm_gflops(2048, 3);
+
+  std::printf("\nstep time   median %.3f s   min %.3f s   max %.3f s   (%lld steps)\n\n", med, sorted.front().seconds,
+              sorted.back().seconds, (long long)o.steps);
+  std::printf("stage of the median step   seconds    share\n");
+  for (const auto& [name, s] : ordered_stages(mid))
+    std::printf("  %-24s %8.3f  %6.1f %%\n", name.c_str(), s, 100.0 * s / mid.seconds);
+  std::printf("  %-24s %8.3f  %6.1f %%\n\n", "total", mid.seconds, 100.0);
+  std::printf("work     %.1f GFLOP per step naive (the composed model), %.1f GFLOP executed\n", flops.naive * 1e-9,
+              flops.executed * 1e-9);
+  std::printf("speed    %.1f GFLOP/s executed (%.1f naive) = %.1f %% of sgemm, %.1f GFLOP/s (2048^3 through core "
+              "matmul, threads %lld)\n",
+              flops.executed / med * 1e-9, flops.naive / med * 1e-9, 100.0 * flops.executed / med * 1e-9 / sgemm, sgemm,
+              (long long)o.threads);
+  std::printf("memory   peak RSS %.0f MB (the process's high-water mark over the steps)\n", rss_mb);
+  if (!o.json.empty()) write_step_json(o, in, steps, mid, med, flops, sgemm, rss_mb, model.parameter_count());
+  return 0;
+}
+
+static int bench_command(int argc, char** argv) {
+  Args args(argc, argv, 2);
+  if (args.help()) {
+    std::printf(kBenchHelp, kBenchUsage, stage_help().c_str());
+    return 0;
+  }
+  const bool chamfer = args.flag("chamfer");
+  // A training step needs B >= 2: batch norm over the latent (B, L) has one value per channel otherwise.
+  const int64_t B = args.integer("batch", chamfer ? 16 : 4, chamfer ? 1 : 2, 4096);
+  const int64_t N = args.integer("points", 2500, 1, 1 << 22);
+  const int64_t threads = args.integer("threads", num_threads(), 1, 1024);
+  const std::string json = args.text("json", "");
+  if (chamfer) {
+    const int64_t reps = args.integer("reps", 5, 1, 1000);
+    args.finish();
+    return chamfer_mode(B, N, threads, reps, json);
+  }
+  StepOptions o;
+  const std::string preset = args.text("preset", "paper");
+  if (preset != "paper" && preset != "lite") throw UsageError("--preset must be lite or paper, got '" + preset + "'");
+  o.model = model_preset(preset);
+  o.B = B;
+  o.N = N;
+  o.threads = threads;
+  o.steps = args.integer("steps", 5, 1, 10000);
+  o.warmup = args.integer("warmup", 2, 0, 10000);
+  o.mesh = args.text("mesh", default_bench_mesh());
+  if (o.mesh == "part") o.mesh.clear();  // the generated stand-in, as when ../shared is absent
+  o.json = json;
+  args.finish();
+  if (N < o.model.patches || N < o.model.k)
+    throw UsageError("--points must be at least " + std::to_string(std::max(o.model.patches, o.model.k)) +
+                     " (one point per patch, and k neighbours), got " + std::to_string(N));
+  o.model.points = N / o.model.patches * o.model.patches;
+  return step_mode(o);
+}
+
+const Command kBenchCommand{"bench", kBenchUsage, "measure performance (a training step; --chamfer: the Chamfer loss)",
+                            bench_command};
 
 }  // namespace qloss

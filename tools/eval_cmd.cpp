@@ -45,19 +45,22 @@ static int eval_command(int argc, char** argv) {
     std::printf(kEvalHelp, kEvalUsage);
     return 0;
   }
-  if (a.positional().size() != 1) throw UsageError("give one run folder or checkpoint");
-  const std::string target = a.positional()[0];
   const std::string split = a.text("split", "test");
   if (split != "test" && split != "train") throw UsageError("--split must be test or train");
   std::string data = a.text("data", ""), out = a.text("out", "");
   set_num_threads(int(a.integer("threads", num_threads(), 1, 1024)));
   a.finish();
+  if (a.positional().size() != 1) throw UsageError("give one run folder or checkpoint");
+  const std::string target = a.positional()[0];
   TrainedModel t = load_trained(target);
   if (data.empty()) data = t.config.data;
   const fs::path run = fs::is_directory(target) ? fs::path(target) : fs::path(target).parent_path();
   if (out.empty()) out = (run / ("eval_" + split)).string();
+  if (!fs::exists(fs::path(data) / (split + ".txt")))
+    throw UsageError(data + ": no " + split + ".txt (is it a dataset folder made by qloss prep?)");
   const std::vector<Sample> shapes = load_split(data, split, 0);
-  QLOSS_CHECK(!shapes.empty(), data, ": the ", split, " split is empty");
+  if (shapes.empty()) throw UsageError(data + ": the " + split + " split lists no samples");
+  check_vertices_for_k(data, shapes[0].V.rows(), t.config.model.k);
   std::vector<ShapeMetrics> rows;
   Progress bar(int64_t(shapes.size()), "shapes");
   for (size_t i = 0; i < shapes.size(); ++i) {
@@ -76,15 +79,19 @@ static int reconstruct_command(int argc, char** argv) {
     std::printf(kReconHelp, kReconUsage);
     return 0;
   }
+  const std::string out = a.text("out", "");
+  a.finish();
   const std::vector<std::string> args = a.positional();
   if (args.size() < 2) throw UsageError("give a run folder or checkpoint and at least one sample");
-  const std::string out = a.text("out", "");
   if (out.empty()) throw UsageError("--out DIR is required");
-  a.finish();
   TrainedModel t = load_trained(args[0]);
-  fs::create_directories(out);
+  std::vector<Sample> samples;  // all checked before anything is written
   for (size_t i = 1; i < args.size(); ++i) {
-    const Sample s = load_sample(args[i]);
+    samples.push_back(load_sample(args[i]));
+    check_vertices_for_k(args[i], samples.back().V.rows(), t.config.model.k);
+  }
+  fs::create_directories(out);
+  for (const Sample& s : samples) {
     const Reconstruction r = reconstruct(*t.model, s.V);
     MatrixX3u8 colour(r.points.rows(), 3);  // the patch colours of qloss render's pictures
     for (Eigen::Index p = 0; p < r.points.rows(); ++p) {

@@ -7,10 +7,10 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <numeric>
 #include <set>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/rng.h"
 #include "geometry/clean_mesh.h"
@@ -157,20 +157,6 @@ static std::vector<PrepRow> prepare_source(const PrepSource& src, const std::str
   return rows;
 }
 
-// Writes text to path + ".tmp" and renames it over path, so a reader sees the old or the new file.
-static void write_text_file(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.close();
-    QLOSS_CHECK(out, tmp, ": cannot write (disk full, or no permission?)");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  QLOSS_CHECK(!ec, path, ": cannot rename ", tmp, " over it: ", ec.message());
-}
-
 static std::string manifest_text(const std::vector<PrepRow>& rows) {
   auto count = [](int64_t n) { return n < 0 ? std::string("-") : std::to_string(n); };
   std::string text =
@@ -244,9 +230,9 @@ PrepResult prepare_dataset(const std::vector<PrepSource>& sources, const std::st
     }
   }
   split_train_test(names, o.test_fraction, o.seed, result.train, result.test);
-  write_text_file((fs::path(dir) / "manifest.tsv").string(), manifest_text(result.rows));
-  write_text_file((fs::path(dir) / "train.txt").string(), lines(result.train));
-  write_text_file((fs::path(dir) / "test.txt").string(), lines(result.test));
+  write_file_atomically((fs::path(dir) / "manifest.tsv").string(), manifest_text(result.rows));
+  write_file_atomically((fs::path(dir) / "train.txt").string(), lines(result.train));
+  write_file_atomically((fs::path(dir) / "test.txt").string(), lines(result.test));
   result.seconds = seconds_since(t0);
   return result;
 }
@@ -258,7 +244,7 @@ PrepResult prepare_synthetic(int count, const std::string& dir, const PrepOption
   QLOSS_CHECK(!ec, dir, ": cannot create the dataset folder: ", ec.message());
   std::string text;
   for (const PartRecipe& r : recipes) text += part_recipe_line(r) + "\n";
-  write_text_file((fs::path(dir) / "recipes.txt").string(), text);
+  write_file_atomically((fs::path(dir) / "recipes.txt").string(), text);
   return prepare_dataset(synthetic_sources(recipes), dir, o);
 }
 

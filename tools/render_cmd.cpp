@@ -71,6 +71,7 @@ static Image comparison_from_files(Args& a, const std::string& mesh) {
   c.title = a.text("title", fs::path(mesh).filename().string());
   const bool normalize = !a.flag("no-normalize");
   a.finish();
+  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
   if (patch_count > 0 && points.empty()) throw UsageError("--patch-count needs --points");
   read_shape(mesh, c.V, c.F);
   if (c.F.rows() == 0) throw Error(mesh + ": expected a mesh with faces, found a point cloud");
@@ -102,6 +103,7 @@ static int render_command(int argc, char** argv) {
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
   const std::string curves = a.text("curves", ""), mesh = a.text("mesh", ""), out = a.text("out", "");
+  if (curves.empty() && mesh.empty()) a.finish();  // an unknown flag is the likelier mistake
   if (curves.empty() == mesh.empty()) throw UsageError("give one of --curves METRICS_CSV or --mesh MESH");
   if (out.empty()) throw UsageError("--out PNG is required");
   Image image;

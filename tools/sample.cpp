@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/safetensors.h"
+#include "tools/cli.h"
 
 namespace qloss {
 
@@ -25,8 +26,8 @@ void save_sample(const std::string& path, const Sample& s) {
                    meta);
 }
 
-Sample load_sample(const std::string& path) {
-  const SafetensorsFile file = load_safetensors(path);
+// The sample in `file`, read from `path`.
+static Sample sample_of(const SafetensorsFile& file, const std::string& path) {
   auto format = file.metadata.find("format");
   QLOSS_CHECK(format != file.metadata.end() && format->second == kFormat, path, ": not a qloss sample (expected format ",
               kFormat, ")");
@@ -55,6 +56,12 @@ Sample load_sample(const std::string& path) {
   return s;
 }
 
+Sample load_sample(const std::string& path) { return sample_of(load_safetensors(path), path); }
+
+Sample parse_sample(std::string_view bytes, const std::string& what) {
+  return sample_of(parse_safetensors(bytes, what), what);
+}
+
 std::string sample_path(const std::string& dir, const std::string& name) {
   return (std::filesystem::path(dir) / "samples" / (name + ".safetensors")).string();
 }
@@ -74,10 +81,17 @@ std::vector<Sample> load_split(const std::string& dir, const std::string& split,
   for (const std::string& name : read_split(dir, split)) {
     out.push_back(load_sample(sample_path(dir, name)));
     const int64_t n = out.back().V.rows(), want = vertices > 0 ? vertices : out.front().V.rows();
-    QLOSS_CHECK(n == want, dir, ": sample '", name, "' has ", n, " vertices, expected ", want,
-                vertices > 0 ? " (the model's input size)" : " (as the first sample)");
+    if (n != want)
+      throw UsageError(dir + ": sample '" + name + "' has " + std::to_string(n) + " vertices, expected " +
+                       std::to_string(want) + (vertices > 0 ? " (as the train split)" : " (as the first sample)"));
   }
   return out;
+}
+
+void check_vertices_for_k(const std::string& what, int64_t vertices, int64_t k) {
+  if (vertices <= k)
+    throw UsageError(what + ": samples have " + std::to_string(vertices) + " vertices, the model's k = " +
+                     std::to_string(k) + " needs more than k (prepare with more --vertices, or lower --k)");
 }
 
 }  // namespace qloss

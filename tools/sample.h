@@ -12,6 +12,7 @@
 #pragma once
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "geometry/mesh.h"
@@ -27,13 +28,20 @@ struct Sample {
 
 void save_sample(const std::string& path, const Sample& s);
 Sample load_sample(const std::string& path);  // validates format, shapes and face indices
+// The same from the file's bytes already in memory; `what` names them in errors.
+Sample parse_sample(std::string_view bytes, const std::string& what);
 
 // The sample names listed in DIR/<split>.txt ("train" or "test"), in file order.
 std::vector<std::string> read_split(const std::string& dir, const std::string& split);
 std::string sample_path(const std::string& dir, const std::string& name);
 
 // Every sample of a split, loaded and checked to have `vertices` vertices (0: any count, but all
-// equal). Errors name the dataset, the sample and what differs.
+// equal). Errors name the dataset, the sample and what differs; a count that differs is a
+// UsageError (tools/cli.h: the data does not fit the command), a damaged file an Error.
 std::vector<Sample> load_split(const std::string& dir, const std::string& split, int64_t vertices);
+
+// Throws UsageError unless samples of `vertices` vertices (from `what`, named in the message) fit a
+// model of kNN size k: each point's k neighbours (itself included) must be fewer than all points.
+void check_vertices_for_k(const std::string& what, int64_t vertices, int64_t k);
 
 }  // namespace qloss

@@ -1,8 +1,6 @@
 // train.cpp: `qloss train` — parse the flags into a TrainConfig and run the trainer.
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -43,12 +41,15 @@ static const char* kTrainHelp =
     "  --resume RUN_DIR    continue an interrupted run exactly where it stopped\n\n"
     "RUN_DIR gets config.json, metrics.csv (per epoch: lr, train and test loss per term),\n"
     "timing.csv, last.safetensors and best.safetensors. Ctrl-C saves last.safetensors and exits\n"
-    "(code 130); --resume then continues bit-identically to a run never interrupted.\n";
+    "(code 130); --resume then continues bit-identically to a run never interrupted. Every file is\n"
+    "written atomically, so a run killed at any moment (a crash, kill -9, a power cut) resumes the same\n"
+    "way from its last checkpoint. A NaN or Inf in a loss term, a gradient or a parameter stops\n"
+    "training (exit code 1) with a message naming the step and the term or parameter; no checkpoint\n"
+    "of the poisoned model is written.\n";
 
 static TrainConfig config_from_flags(Args& a) {
   TrainConfig c;
-  c.data = a.text("data", "");
-  if (c.data.empty()) throw UsageError("--data DIR is required (a folder made by qloss prep)");
+  c.data = a.text("data", "");  // required: checked after Args::finish, so unknown flags come first
   const std::string preset = a.text("preset", "lite");
   if (preset != "lite" && preset != "paper") throw UsageError("--preset must be lite or paper, got '" + preset + "'");
   c.model = model_preset(preset);
@@ -81,43 +82,74 @@ static TrainConfig config_from_flags(Args& a) {
   return c;
 }
 
+// Testing only: --inject-nan loss|grad|param@STEP (see train_step.h), e.g. "grad@5".
+static std::pair<InjectNan, int64_t> inject_nan_flag(const std::string& spec) {
+  if (spec.empty()) return {InjectNan::None, 0};
+  const size_t at = spec.find('@');
+  const std::string what = spec.substr(0, at);
+  const InjectNan kind = what == "loss" ? InjectNan::Loss : what == "grad" ? InjectNan::Grad
+                         : what == "param" ? InjectNan::Param : InjectNan::None;
+  size_t used = 0;
+  long long step = 0;
+  try {
+    if (at != std::string::npos) step = std::stoll(spec.substr(at + 1), &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (kind == InjectNan::None || used == 0 || at + 1 + used != spec.size() || step < 1)
+    throw UsageError("--inject-nan must be loss@STEP, grad@STEP or param@STEP with STEP >= 1, got '" + spec + "'");
+  return {kind, step};
+}
+
 static int train_command(int argc, char** argv) {
   Args a(argc, argv, 2);
   if (a.help()) {
     std::printf(kTrainHelp, kTrainUsage);
     return 0;
   }
-  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  const bool resume = a.has("resume");
+  bool resume = a.has("resume");
   TrainConfig c;
+  // Every flag is read before anything is checked or touched, so a misspelt one is reported first.
+  std::string dir;
+  int64_t epochs = -1;
   if (resume) {
-    const std::string dir = a.text("resume", "");
-    const fs::path cfg = fs::path(dir) / "config.json";
-    std::ifstream in(cfg);
-    if (!in) throw Error(cfg.string() + ": cannot open (is " + dir + " a run folder of qloss train?)");
-    std::stringstream text;
-    text << in.rdbuf();
-    c = config_from_json(text.str(), cfg.string());
-    c.out = dir;
-    c.epochs = a.integer("epochs", c.epochs, 0, 1000000);
-    if (!fs::exists(fs::path(dir) / "last.safetensors")) throw Error(dir + ": no last.safetensors to resume from");
+    dir = a.text("resume", "");
+    epochs = a.integer("epochs", -1, 0, 1000000);
   } else {
     c = config_from_flags(a);
-    if (fs::exists(fs::path(c.out) / "last.safetensors") || fs::exists(fs::path(c.out) / "metrics.csv"))
-      throw Error(c.out + " holds a run already: continue it with --resume " + c.out + ", or choose another --out");
-    fs::create_directories(c.out);
   }
-  c.threads = a.integer("threads", num_threads(), 1, 1024);
-  c.stop_after_steps = a.integer("stop-after-steps", 0, 0, std::numeric_limits<int64_t>::max());
+  const int64_t threads = a.integer("threads", num_threads(), 1, 1024);
+  const int64_t stop_after_steps = a.integer("stop-after-steps", 0, 0, std::numeric_limits<int64_t>::max());
+  const auto [inject, inject_step] = inject_nan_flag(a.text("inject-nan", ""));
+  // After every flag: "--augment word" gives the word back as a positional.
+  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
   if (resume) {
     try {
       a.finish();
     } catch (const UsageError& e) {
       throw UsageError(std::string(e.what()) + " (with --resume only --epochs and --threads may be given)");
     }
+    const fs::path cfg = fs::path(dir) / "config.json";
+    if (!fs::exists(cfg)) throw Error(cfg.string() + ": no such file (is " + dir + " a run folder of qloss train?)");
+    c = load_config(cfg.string());
+    c.out = dir;
+    if (epochs >= 0) c.epochs = epochs;
+    if (!fs::exists(fs::path(dir) / "last.safetensors")) {
+      // Killed before its first checkpoint (written before the first step): nothing to lose, start it.
+      if (fs::exists(fs::path(dir) / "metrics.csv")) throw Error(dir + ": no last.safetensors to resume from");
+      resume = false;
+    }
   } else {
     a.finish();
+    if (c.data.empty()) throw UsageError("--data DIR is required (a folder made by qloss prep)");
+    if (fs::exists(fs::path(c.out) / "last.safetensors") || fs::exists(fs::path(c.out) / "metrics.csv"))
+      throw Error(c.out + " holds a run already: continue it with --resume " + c.out + ", or choose another --out");
+    fs::create_directories(c.out);
   }
+  c.threads = threads;
+  c.stop_after_steps = stop_after_steps;
+  c.inject_nan = inject;
+  c.inject_nan_step = inject_step;
   return run_training(c, resume);
 }
 

@@ -1,8 +1,11 @@
 // train_config.cpp: TrainConfig <-> config.json (every setting of a run, so --resume needs no flags).
 #include <cstdio>
+#include <initializer_list>
+#include <limits>
 
 #include "core/error.h"
 #include "core/json.h"
+#include "geometry/file_bytes.h"
 #include "tools/trainer.h"
 
 namespace qloss {
@@ -36,36 +39,73 @@ std::string config_to_json(const TrainConfig& c) {
   return to_json(j, 2) + "\n";
 }
 
+namespace {
+
+// The member `key` of `j` as an integer in [lo, hi] (integer_in) or a number in [lo, hi] (real_in).
+int64_t integer_in(const Json& j, const char* key, int64_t lo, int64_t hi) {
+  const int64_t x = j.at(key).as_int64();
+  QLOSS_CHECK(lo <= x && x <= hi, "'", key, "' must be in [", lo, ", ", hi, "], found ", x);
+  return x;
+}
+
+double real_in(const Json& j, const char* key, double lo, double hi) {
+  const double x = j.at(key).as_double();
+  QLOSS_CHECK(lo <= x && x <= hi, "'", key, "' must be in [", lo, ", ", hi, "], found ", x);
+  return x;
+}
+
+// The member `key` of `j`: a string that is one of `choices`.
+std::string choice(const Json& j, const char* key, std::initializer_list<const char*> choices) {
+  const std::string& s = j.at(key).as_string();
+  std::string names;
+  for (const char* c : choices) {
+    if (s == c) return s;
+    names += std::string(names.empty() ? "" : " or ") + c;
+  }
+  fail("'", key, "' must be ", names, ", found '", s, "'");
+}
+
+}  // namespace
+
+// The ranges are those of the train flags (train.cpp); widths and embedding as latent.
 TrainConfig config_from_json(const std::string& text, const std::string& path) {
   const Json j = parse_json(text, path);
   TrainConfig c;
   try {
     const Json& m = j.at("model");
-    c.model.preset = m.at("preset").as_string();
-    c.model.k = m.at("k").as_int64();
+    c.model.preset = m.at("preset").as_string();  // a label: the sizes below make the model
+    c.model.k = integer_in(m, "k", 1, 1000);
     const auto& w = m.at("edge_widths").as_array();
     QLOSS_CHECK(w.size() == 4, "model.edge_widths must list 4 widths");
-    for (size_t i = 0; i < 4; ++i) c.model.edge_widths[i] = w[i].as_int64();
-    c.model.embedding = m.at("embedding").as_int64();
-    c.model.latent = m.at("latent").as_int64();
-    c.model.patches = m.at("patches").as_int64();
-    c.model.points = m.at("points").as_int64();
+    for (size_t i = 0; i < 4; ++i) {
+      c.model.edge_widths[i] = w[i].as_int64();
+      QLOSS_CHECK(1 <= c.model.edge_widths[i] && c.model.edge_widths[i] <= (1 << 16),
+                  "model.edge_widths must be in [1, 65536], found ", c.model.edge_widths[i]);
+    }
+    c.model.embedding = integer_in(m, "embedding", 1, 1 << 16);
+    c.model.latent = integer_in(m, "latent", 2, 1 << 16);
+    c.model.patches = integer_in(m, "patches", 1, 10000);
+    c.model.points = integer_in(m, "points", 1, 1 << 22);
+    QLOSS_CHECK(c.model.points % c.model.patches == 0, "model.points (", c.model.points,
+                ") must be a multiple of model.patches (", c.model.patches, ")");
     c.data = j.at("data").as_string();
     c.weights = parse_loss_weights(j.at("loss").as_string());
-    c.reduction = j.at("reduction").as_string() == "mean" ? Reduction::Mean : Reduction::PaperSum;
-    c.init = j.at("init").as_string();
-    c.epochs = j.at("epochs").as_int64();
-    c.batch = j.at("batch").as_int64();
-    c.lr = j.at("lr").as_double();
-    c.lr_step = j.at("lr_step").as_int64();
-    c.lr_decay = j.at("lr_decay").as_double();
-    c.weight_decay = j.at("weight_decay").as_double();
+    c.reduction = choice(j, "reduction", {"paper", "mean"}) == "mean" ? Reduction::Mean : Reduction::PaperSum;
+    c.init = choice(j, "init", {"paper", "pytorch"});
+    c.epochs = integer_in(j, "epochs", 0, 1000000);
+    c.batch = integer_in(j, "batch", 2, 100000);
+    c.lr = real_in(j, "lr", 1e-12, 10.0);
+    c.lr_step = integer_in(j, "lr_step", 1, 1000000);
+    c.lr_decay = real_in(j, "lr_decay", 0.0, 1.0);
+    c.weight_decay = real_in(j, "weight_decay", 0.0, 10.0);
     c.augment = j.at("augment").as_bool();
-    c.seed = j.at("seed").as_int64();
+    c.seed = integer_in(j, "seed", 0, std::numeric_limits<int64_t>::max());
   } catch (const Error& e) {
     fail(path, ": ", e.what());
   }
   return c;
 }
+
+TrainConfig load_config(const std::string& path) { return config_from_json(read_file_bytes(path), path); }
 
 }  // namespace qloss

@@ -14,9 +14,16 @@ namespace qloss {
 LossValues checked_loss(const Tensor& Y, const LossTargets& t, const LossWeights& weights, Reduction reduction,
                         const std::string& where);
 
+// Testing only (qloss train --inject-nan WHAT@STEP): plant a NaN in the step's reconstruction
+// (so the loss is NaN), in the first parameter's gradient after backward, or in the first
+// parameter after Adam's update — to see each check stop training.
+enum class InjectNan { None, Loss, Grad, Param };
+
 // One optimisation step on the batch `t` with decoder uv drawn from `uv`. `where` names the step in
-// error messages ("epoch 3, batch 7"). Returns the loss values of the forward pass.
+// error messages ("epoch 3, batch 7"). Throws, naming the step and the loss term or the tensor, when
+// a loss value, a gradient, a parameter or a buffer is not finite (nn/finite.h). Returns the loss
+// values of the forward pass.
 LossValues train_step(AutoEncoder& model, Adam& opt, const LossTargets& t, Rng& uv, const LossWeights& weights,
-                      Reduction reduction, const std::string& where);
+                      Reduction reduction, const std::string& where, InjectNan inject = InjectNan::None);
 
 }  // namespace qloss

@@ -2,8 +2,6 @@
 #include "tools/trained_model.h"
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "core/autograd.h"
 #include "core/error.h"
@@ -25,11 +23,8 @@ TrainedModel load_trained(const std::string& path) {
     run = run.parent_path().empty() ? fs::path(".") : run.parent_path();
   }
   const fs::path cfg = run / "config.json";
-  std::ifstream in(cfg);
-  QLOSS_CHECK(in, cfg.string(), ": cannot open (the checkpoint's run folder must hold its config.json)");
-  std::stringstream text;
-  text << in.rdbuf();
-  t.config = config_from_json(text.str(), cfg.string());
+  QLOSS_CHECK(fs::exists(cfg), cfg.string(), ": no such file (the checkpoint's run folder must hold its config.json)");
+  t.config = load_config(cfg.string());
   t.model = std::make_unique<AutoEncoder>(t.config.model);
   load_checkpoint(file.string(), *t.model, nullptr);
   t.model->eval();

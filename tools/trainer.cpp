@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/autograd.h"
 #include "core/error.h"
 #include "core/parallel.h"
@@ -17,6 +18,7 @@
 #include "nn/init.h"
 #include "tools/augment.h"
 #include "tools/batch.h"
+#include "tools/cli.h"
 #include "tools/progress.h"
 #include "tools/sample.h"
 #include "tools/train_step.h"
@@ -77,14 +79,18 @@ struct Data {
   std::vector<MeshTopology> train_topology, test_topology;
 };
 
+// A dataset that does not fit the flags (no samples, too few, fewer vertices than k) is a usage
+// error (exit 2); a damaged sample file is a failure (exit 1).
 static Data load_data(const TrainConfig& c) {
   Data d;
+  if (!fs::exists(fs::path(c.data) / "train.txt"))
+    throw UsageError(c.data + ": no train.txt (is it a dataset folder made by qloss prep?)");
   d.train = load_split(c.data, "train", 0);
-  QLOSS_CHECK(d.train.size() >= 2, c.data, ": the train split has ", d.train.size(),
-              " samples; training needs at least 2 (BatchNorm needs a batch of 2)");
+  if (d.train.size() < 2)
+    throw UsageError(c.data + ": the train split has " + std::to_string(d.train.size()) +
+                     " samples; training needs at least 2 (BatchNorm needs a batch of 2)");
   if (fs::exists(fs::path(c.data) / "test.txt")) d.test = load_split(c.data, "test", d.train[0].V.rows());
-  QLOSS_CHECK(d.train[0].V.rows() >= c.model.k, c.data, ": samples have ", d.train[0].V.rows(),
-              " vertices, fewer than the model's k = ", c.model.k);
+  check_vertices_for_k(c.data, d.train[0].V.rows(), c.model.k);
   for (const Sample& s : d.train) d.train_topology.push_back(mesh_topology(s.F, s.V.rows()));
   for (const Sample& s : d.test) d.test_topology.push_back(mesh_topology(s.F, s.V.rows()));
   return d;
@@ -129,11 +135,30 @@ static std::string csv_values(const LossSums& s, size_t terms) {
   return out;
 }
 
-static void append(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::app);
-  out << text;
-  QLOSS_CHECK(out.good(), path.string(), ": cannot write");
+// `header` and the first `rows` rows of the CSV file at path (a missing file has none). With
+// `strict`, fewer rows than that is an error: the file lost epochs that the checkpoint has.
+static std::string first_rows(const fs::path& path, int64_t rows, const std::string& header, bool strict) {
+  std::ifstream in(path);
+  std::string text = header, line;
+  int64_t kept = 0;
+  if (in) std::getline(in, line);  // the header, as written
+  while (kept < rows && std::getline(in, line)) {
+    text += line + "\n";
+    ++kept;
+  }
+  QLOSS_CHECK(!strict || kept == rows, path.string(), ": has ", kept, " epochs, but last.safetensors is at epoch ", rows,
+              " (was the file edited?)");
+  return text;
 }
+
+// SIGINT asks for a checkpoint and a clean stop while training runs; the default action after.
+struct SigintGuard {
+  SigintGuard() {
+    g_interrupted = false;
+    std::signal(SIGINT, on_sigint);
+  }
+  ~SigintGuard() { std::signal(SIGINT, SIG_DFL); }
+};
 
 static std::string loss_text(const LossSums& s, const LossValues& names) {
   std::string out;
@@ -167,10 +192,11 @@ int run_training(const TrainConfig& c, bool resume) {
     std::fprintf(stderr, "resuming %s at epoch %lld, batch %lld\n", c.out.c_str(), (long long)epoch + 1,
                  (long long)position + 1);
   } else {
-    std::ofstream(run / "config.json") << config_to_json(c);
-    std::ofstream(run / "metrics.csv") << csv_header(c.weights);
-    std::ofstream(run / "timing.csv") << "epoch,seconds,shapes_per_second\n";
+    write_file_atomically((run / "config.json").string(), config_to_json(c));
   }
+  // Rows of epochs after the checkpoint's (written before a kill came) are dropped.
+  std::string metrics = first_rows(run / "metrics.csv", epoch, csv_header(c.weights), true);
+  std::string timing = first_rows(run / "timing.csv", epoch, "epoch,seconds,shapes_per_second\n", false);
   // A checkpoint records where training continues: epoch `at_epoch`, batch `at_position`.
   auto save = [&](const fs::path& path, int64_t at_epoch, int64_t at_position, int64_t at_step) {
     save_checkpoint(path.string(), model, &opt,
@@ -179,8 +205,11 @@ int run_training(const TrainConfig& c, bool resume) {
                      {"train_sums", train_sums.encode()}, {"qloss_version", QLOSS_VERSION}});
   };
 
-  g_interrupted = false;
-  std::signal(SIGINT, on_sigint);
+  if (!resume) save(run / "last.safetensors", 0, 0, 0);  // so that --resume works from the first step
+  write_file_atomically((run / "metrics.csv").string(), metrics);
+  write_file_atomically((run / "timing.csv").string(), timing);
+
+  const SigintGuard sigint;
   int64_t steps_here = 0;
   model.train();
   for (; epoch < c.epochs; ++epoch) {
@@ -205,7 +234,8 @@ int run_training(const TrainConfig& c, bool resume) {
       const LossTargets t = make_targets(items);
       Rng uv = Rng(uint64_t(c.seed), 4).split(uint64_t(global_step));
       const std::string where = "epoch " + std::to_string(epoch + 1) + ", batch " + std::to_string(position + 1);
-      last = train_step(model, opt, t, uv, c.weights, c.reduction, where);
+      const bool inject = c.inject_nan_step == global_step + 1;
+      last = train_step(model, opt, t, uv, c.weights, c.reduction, where, inject ? c.inject_nan : InjectNan::None);
       const float total = last.total.item();
       train_sums.add(last, total, int64_t(items.size()));
       bar.update(position + 1, loss_text(train_sums, last) + "  " +
@@ -216,7 +246,6 @@ int run_training(const TrainConfig& c, bool resume) {
         save(run / "last.safetensors", epoch, position + 1, global_step + 1);
         std::fprintf(stderr, "\ninterrupted: saved %s; continue with: qloss train --resume %s\n",
                      (run / "last.safetensors").c_str(), c.out.c_str());
-        std::signal(SIGINT, SIG_DFL);
         return 130;
       }
     }
@@ -224,22 +253,22 @@ int run_training(const TrainConfig& c, bool resume) {
     const size_t terms = train_sums.sum.size() - 1;
     char lr[32];
     std::snprintf(lr, sizeof lr, "%.9g", opt.options.lr);
-    append(run / "metrics.csv", std::to_string(epoch + 1) + "," + lr + csv_values(train_sums, terms) +
-                                    (test.count > 0 ? csv_values(test, terms) : std::string(terms + 1, ',')) + "\n");
-    char timing[96];
-    std::snprintf(timing, sizeof timing, "%lld,%.3f,%.2f\n", (long long)epoch + 1, bar.elapsed(),
+    metrics += std::to_string(epoch + 1) + "," + lr + csv_values(train_sums, terms) +
+               (test.count > 0 ? csv_values(test, terms) : std::string(terms + 1, ',')) + "\n";
+    write_file_atomically((run / "metrics.csv").string(), metrics);
+    char row[96];
+    std::snprintf(row, sizeof row, "%lld,%.3f,%.2f\n", (long long)epoch + 1, bar.elapsed(),
                   train_sums.count / bar.elapsed());
-    append(run / "timing.csv", timing);
+    write_file_atomically((run / "timing.csv").string(), timing += row);
     bar.finish("train " + loss_text(train_sums, last) + (test.count > 0 ? " | test " + loss_text(test, last) : ""));
     const double score = test.count > 0 ? test.mean(0) : train_sums.mean(0);
     const bool improved = score < best;
     if (improved) best = score;
     position = 0;
     train_sums = LossSums();
+    if (improved) save(run / "best.safetensors", epoch + 1, 0, global_step);  // before last: see trainer.h
     save(run / "last.safetensors", epoch + 1, 0, global_step);
-    if (improved) save(run / "best.safetensors", epoch + 1, 0, global_step);
   }
-  std::signal(SIGINT, SIG_DFL);
   std::fprintf(stderr, "done: %s (metrics.csv, last.safetensors, best.safetensors)\n", c.out.c_str());
   return 0;
 }

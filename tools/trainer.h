@@ -9,11 +9,20 @@
 // RUN_DIR holds config.json (every setting), metrics.csv (one row per epoch: lr and the mean train
 // and test loss per term — identical for identical runs), timing.csv (seconds per epoch, which
 // are not), last.safetensors and best.safetensors (lowest test loss; train loss without a test set).
+//
+// Crash safety: every file is written atomically (core/atomic_file.h): config.json and a first
+// last.safetensors before the first step; at the end of an epoch metrics.csv and timing.csv, then
+// best.safetensors, then last.safetensors. Killed at any moment, a run continues with --resume from
+// its last.safetensors, metrics.csv and timing.csv cut back to that checkpoint's epoch, and ends
+// bit-identical to a run never interrupted. A NaN or Inf in a loss term, a gradient, a parameter or
+// a buffer stops training with an Error naming the step and the term or tensor, before any
+// checkpoint of the poisoned model is written.
 #pragma once
 #include <string>
 
 #include "losses/combined.h"
 #include "nn/autoencoder.h"
+#include "tools/train_step.h"
 
 namespace qloss {
 
@@ -27,6 +36,8 @@ struct TrainConfig {
   double lr = 1e-3, lr_decay = 0.8, weight_decay = 0.0;
   bool augment = false;
   int64_t stop_after_steps = 0;  // testing: behave as if Ctrl-C came after this many steps (0: never)
+  InjectNan inject_nan = InjectNan::None;  // testing (--inject-nan WHAT@STEP): a NaN planted in ...
+  int64_t inject_nan_step = 0;             // ... this step of the run (1 = its first), see train_step.h
 };
 
 // Runs (or continues, when RUN_DIR has a last checkpoint and `resume`) the training. Returns 0 when
@@ -34,6 +45,10 @@ struct TrainConfig {
 int run_training(const TrainConfig& c, bool resume);
 
 std::string config_to_json(const TrainConfig& c);
+// Every setting is checked against the ranges the train flags accept, so a hand-edited or
+// corrupt config.json cannot ask for a model or a batch larger than those. `path` names the file
+// in errors; load_config reads it (refusing a missing, empty or non-regular file by name).
 TrainConfig config_from_json(const std::string& text, const std::string& path);
+TrainConfig load_config(const std::string& path);
 
 }  // namespace qloss

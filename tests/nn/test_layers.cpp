@@ -5,6 +5,7 @@
 #include "core/autograd.h"
 #include "nn/adam.h"
 #include "nn/batchnorm.h"
+#include "nn/finite.h"
 #include "nn/init.h"
 #include "nn/layers.h"
 #include "tests/core/gradcheck.h"
@@ -156,6 +157,21 @@ TEST_CASE("adam: updates from a backward hook equal backward then step(), bit fo
     for (auto& s : opt.slots()) after[hooked].push_back(s.param.values());
   }
   CHECK(after[0] == after[1]);
+}
+
+TEST_CASE("finite: first_non_finite finds the first NaN or Inf anywhere in a block") {
+  std::vector<float> v(3000, 1.5f);
+  CHECK(first_non_finite(v.data(), int64_t(v.size())) == -1);
+  CHECK(first_non_finite(v.data(), 0) == -1);
+  for (int64_t at : {0, 1023, 1024, 2999})
+    for (float bad : {NAN, INFINITY, -INFINITY}) {
+      std::vector<float> w = v;
+      w[size_t(at)] = bad;
+      if (at < 2999) w[2999] = NAN;  // a later one does not hide the first
+      CHECK(first_non_finite(w.data(), int64_t(w.size())) == at);
+    }
+  v[5] = 3.4e38f;  // large but finite
+  CHECK(first_non_finite(v.data(), int64_t(v.size())) == -1);
 }
 
 TEST_CASE("adam: StepLR decays by gamma every step_size epochs") {

@@ -122,8 +122,10 @@ static void check_part(const Fixture& fx, const std::string& tag, Module& part, 
   y.backward(fx.tensor(pre + "R"));
   double global = 0.0;
   for (auto& [name, p] : part.named_parameters())
-    if (p.numel() <= 20000)
-      for (float g : fx.tensor(pre + "grad." + name).values()) global = std::max(global, double(std::abs(g)));
+    if (p.numel() <= 20000) {
+      const Tensor expected = fx.tensor(pre + "grad." + name);  // alive through the loop (ASan finding)
+      for (float g : expected.values()) global = std::max(global, double(std::abs(g)));
+    }
   for (auto& [name, p] : part.named_parameters()) {
     REQUIRE_MESSAGE(p.has_grad(), name, " has no gradient");
     const bool full = p.numel() <= 20000;

@@ -1,0 +1,43 @@
+// atomic_file.h: writing a file so that a crash at any moment leaves either the old file or the
+// complete new one at its path, never a part of one.
+//
+// The bytes go to PATH.tmp; commit() flushes and fsyncs it, renames it over PATH, then fsyncs the
+// folder (a rename is durable only once the folder's entry is on disk too). An AtomicFile
+// destroyed without commit() removes PATH.tmp; a PATH.tmp left by a killed process is overwritten
+// by the next write. Checkpoints, prepared samples, split lists and a run's CSV files are written
+// this way.
+//
+// Testing only: the environment variable QLOSS_TEST_CRASH=K:B makes the process kill itself with
+// SIGKILL during its K-th atomic write (counted from 1) once B bytes of it are written (flushed
+// first, so PATH.tmp holds them as a real crash would leave it); K:rename kills it after PATH.tmp
+// is complete and synced, just before the rename. tests/tools/test_crash.cpp uses it.
+#pragma once
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+namespace qloss {
+
+class AtomicFile {
+ public:
+  explicit AtomicFile(const std::string& path);  // creates PATH.tmp; throws Error naming PATH
+  ~AtomicFile();                                 // without commit(): removes PATH.tmp
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  void write(const void* data, size_t bytes);  // throws Error naming PATH (disk full, ...)
+  void commit();                               // PATH.tmp becomes PATH, durably
+
+ private:
+  std::string path_, tmp_;
+  std::FILE* file_ = nullptr;
+  int64_t written_ = 0;
+  int64_t crash_after_ = -1;  // QLOSS_TEST_CRASH: kill after this many bytes (-1: never)
+  bool crash_before_rename_ = false;
+};
+
+// The whole file in one call: AtomicFile(path), write(bytes), commit().
+void write_file_atomically(const std::string& path, std::string_view bytes);
+
+}  // namespace qloss

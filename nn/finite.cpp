@@ -1,0 +1,58 @@
+// finite.cpp: scans for NaN and Inf (see finite.h).
+#include "nn/finite.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <unordered_set>
+
+#include "core/error.h"
+
+namespace qloss {
+
+// Blocks of 1024 are screened without branches — a float is NaN or ±Inf exactly when its exponent
+// bits are all ones — so the scan runs at memory speed; a flagged block is then searched.
+int64_t first_non_finite(const float* data, int64_t n) {
+  constexpr int64_t kBlock = 1024;
+  for (int64_t b = 0; b < n; b += kBlock) {
+    const int64_t e = std::min(n, b + kBlock);
+    uint32_t bad = 0;
+    for (int64_t i = b; i < e; ++i) {
+      uint32_t bits;
+      std::memcpy(&bits, data + i, sizeof bits);
+      bad |= uint32_t((bits & 0x7f800000u) == 0x7f800000u);
+    }
+    if (!bad) continue;
+    for (int64_t i = b; i < e; ++i)
+      if (!std::isfinite(data[i])) return i;
+  }
+  return -1;
+}
+
+static void check(const char* what, const std::string& name, const float* data, int64_t n, const std::string& where) {
+  const int64_t i = first_non_finite(data, n);
+  QLOSS_CHECK(i < 0, where, ": ", what, " '", name, "' is ", data[i], " at element ", i,
+              " — training stopped; the last checkpoint is the last good state");
+}
+
+void check_finite_gradient(const Adam::Slot& s, const std::string& where) {
+  if (s.param.has_grad()) check("the gradient of parameter", s.name, s.param.grad().data(), s.param.numel(), where);
+}
+
+void check_finite_gradients(const Adam& optimizer, const std::string& where) {
+  for (const Adam::Slot& s : optimizer.slots()) check_finite_gradient(s, where);
+}
+
+void check_finite_buffers(const Module& model, const std::string& where) {
+  std::unordered_set<const TensorImpl*> params;
+  for (const auto& [name, p] : model.named_parameters()) params.insert(p.impl());
+  for (const StateEntry& e : model.state_dict())
+    if (!e.counter && !params.count(e.tensor.impl())) check("buffer", e.name, e.tensor.data(), e.tensor.numel(), where);
+}
+
+void check_finite_state(const Module& model, const std::string& where) {
+  for (const StateEntry& e : model.state_dict())
+    if (!e.counter) check("parameter or buffer", e.name, e.tensor.data(), e.tensor.numel(), where);
+}
+
+}  // namespace qloss

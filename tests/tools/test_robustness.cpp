@@ -1,0 +1,282 @@
+// test_robustness.cpp: what must survive a crash, a numerical fault or bad input (issue #6).
+//
+// The `qloss` binary (QLOSS_BINARY) is killed with SIGKILL at chosen points through the test-only
+// QLOSS_TEST_CRASH=K:B of core/atomic_file.h — including in the middle of a checkpoint and between
+// a complete temporary file and its rename — and resumed: every checkpoint must load at every
+// moment, and the resumed run must end with the bytes of a run never interrupted. An interrupted
+// `qloss prep` run again must skip what is complete and remake the rest. A NaN planted in a loss,
+// a gradient or a parameter (--inject-nan, train_step.h) must stop training naming the step and
+// the tensor, and leave the last good checkpoint. Degenerate meshes must be dropped at prep.
+#include <doctest/doctest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/safetensors.h"
+#include "geometry/write_obj.h"
+#include "nn/autoencoder.h"
+#include "tests/tools/tiny_dataset.h"
+#include "tools/prep_pipeline.h"
+#include "tools/trainer.h"
+
+namespace qloss::test {
+
+namespace fs = std::filesystem;
+
+struct Ran {
+  int code;  // the exit code; 128 + the signal when a signal ended it (as the shell reports it)
+  std::string output;  // stdout and stderr
+};
+
+// Runs `qloss ARGS` with the environment assignments `env` ("" for none).
+static Ran run_qloss(const std::string& args, const std::string& env = "") {
+  const std::string command = env + (env.empty() ? "" : " ") + QLOSS_BINARY + " " + args + " 2>&1";
+  std::FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe);
+  Ran r{0, ""};
+  char buf[4096];
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) r.output.append(buf, n);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+static std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE_MESSAGE(in, path, " is missing");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Whichever checkpoints exist in the run folder load: complete, checksum intact.
+static void check_checkpoints_whole(const std::string& run, const std::string& when) {
+  for (const char* name : {"last.safetensors", "best.safetensors"}) {
+    const std::string path = run + "/" + name;
+    if (!fs::exists(path)) continue;
+    CHECK_NOTHROW_MESSAGE(load_safetensors(path), when, ": ", path);
+  }
+}
+
+// The tiny training setup of tiny_dataset.h, through the command's flags (the lite preset cut down).
+static std::string train_flags(const std::string& data, const std::string& out, int epochs = 3) {
+  return "train --data " + data + " --out " + out + " --epochs " + std::to_string(epochs) +
+         " --preset lite --k 4 --latent 16 --patches 4 --points 24 --loss chamfer=1,quadric=1,l1=0.1"
+         " --batch 3 --lr-step 2 --augment --seed 7 --threads 1";
+}
+
+TEST_CASE("crash: qloss train killed at any point, even mid-checkpoint, resumes bit-identical") {
+  const std::string data = tiny_dataset("crash"), base = temp_dir("crash_train");
+  const std::string whole = base + "/whole", cut = base + "/cut";
+  REQUIRE(run_qloss(train_flags(data, whole)).code == 0);
+
+  // Atomic writes of a fresh run: 1 config.json, 2 the first last.safetensors, 3 metrics.csv,
+  // 4 timing.csv, then per epoch metrics.csv, timing.csv, best.safetensors (when better),
+  // last.safetensors. A resumed run starts with metrics.csv and timing.csv.
+  struct Kill {
+    const char* crash;  // QLOSS_TEST_CRASH
+    const char* what;
+  };
+  const Kill kills[] = {
+      {"2:100", "fresh, 100 bytes into the first checkpoint"},
+      {"3:0", "restarted (no checkpoint yet), before metrics.csv"},
+      {"5:300", "resumed, 300 bytes into epoch 1's best.safetensors"},
+      {"6:rename", "resumed, epoch 1's last.safetensors complete but not renamed"},
+      {"4:10", "resumed, epoch 1's metrics.csv renamed, timing.csv cut"},
+      {"", "resumed, stopped as by Ctrl-C in epoch 2 (--stop-after-steps 7)"},
+      {"5:rename", "resumed, epoch 2's first checkpoint complete but not renamed"},
+  };
+  bool first = true;
+  for (const Kill& k : kills) {
+    const std::string env = *k.crash ? std::string("QLOSS_TEST_CRASH=") + k.crash : "";
+    const Ran r = first ? run_qloss(train_flags(data, cut), env)
+                        : run_qloss("train --threads 1 --resume " + cut + (env.empty() ? " --stop-after-steps 7" : ""), env);
+    CHECK_MESSAGE(r.code == (env.empty() ? 130 : 128 + SIGKILL), k.what, "\n", r.output);
+    check_checkpoints_whole(cut, k.what);
+    first = false;
+  }
+  const Ran done = run_qloss("train --threads 1 --resume " + cut);
+  REQUIRE_MESSAGE(done.code == 0, done.output);
+  CHECK(bytes_of(cut + "/metrics.csv") == bytes_of(whole + "/metrics.csv"));
+  CHECK(bytes_of(cut + "/last.safetensors") == bytes_of(whole + "/last.safetensors"));
+  CHECK(bytes_of(cut + "/best.safetensors") == bytes_of(whole + "/best.safetensors"));
+}
+
+// Every file of a dataset folder except manifest.tsv (it records timings), by name.
+static std::map<std::string, std::string> dataset_files(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename() != "manifest.tsv")
+      files[fs::relative(e.path(), dir).string()] = bytes_of(e.path().string());
+  return files;
+}
+
+TEST_CASE("crash: qloss prep killed mid-sample and run again skips the complete samples, remakes the rest") {
+  const std::string base = temp_dir("crash_prep");
+  fs::create_directories(base + "/meshes");
+  for (int i = 0; i < 4; ++i) {  // four stretched 18-vertex spheres, refined to 30 vertices each
+    MatrixX3d V;
+    MatrixX3i F;
+    small_sphere(V, F);
+    V.col(0) *= 1.0 + 0.2 * i;
+    write_obj(base + "/meshes/part" + std::to_string(i) + ".obj", V, F);
+  }
+  const std::string flags = " " + base + "/meshes --vertices 30 --min-vertices 0 --metro-samples 100 --threads 1";
+  REQUIRE(run_qloss("prep --out " + base + "/whole" + flags).code == 0);
+  const std::string cut = base + "/cut";
+  // Writes: 1 and 2 the first two samples, 3 the third (killed 200 bytes in), then the rest.
+  const Ran killed = run_qloss("prep --out " + cut + flags, "QLOSS_TEST_CRASH=3:200");
+  REQUIRE_MESSAGE(killed.code == 128 + SIGKILL, killed.output);
+  std::vector<std::string> samples;
+  for (const auto& e : fs::directory_iterator(cut + "/samples"))
+    if (e.path().extension() == ".safetensors") samples.push_back(e.path().string());
+  REQUIRE(samples.size() == 2);  // and the third as a partial .tmp beside them
+  std::ofstream(samples[1], std::ios::binary | std::ios::trunc) << "damaged";  // as a non-atomic writer would leave it
+  const Ran again = run_qloss("prep --out " + cut + flags);
+  REQUIRE_MESSAGE(again.code == 0, again.output);
+  CHECK_MESSAGE(again.output.find("1 skipped") != std::string::npos, again.output);
+  CHECK(dataset_files(cut) == dataset_files(base + "/whole"));  // the partial .tmp was rewritten and renamed
+}
+
+// The name of the tiny model's first parameter: the one --inject-nan grad|param poisons.
+static std::string first_parameter(const TrainConfig& c) {
+  return AutoEncoder(c.model).named_parameters().front().first;
+}
+
+TEST_CASE("faults: a NaN in a loss, a gradient or a parameter stops training and keeps the last good checkpoint") {
+  const std::string data = tiny_dataset("faults"), base = temp_dir("faults");
+  TrainConfig one = tiny_config(data, base + "/one_epoch", 1);
+  one.epochs = 1;
+  fs::create_directories(one.out);
+  REQUIRE(run_training(one, false) == 0);
+  TrainConfig whole = tiny_config(data, base + "/whole", 1);
+  fs::create_directories(whole.out);
+  REQUIRE(run_training(whole, false) == 0);
+
+  // 16 shapes an epoch in batches of 3: 5 steps, so step 7 is epoch 2, batch 2.
+  const std::string name = first_parameter(one);
+  const std::pair<InjectNan, std::string> faults[] = {
+      {InjectNan::Loss, "epoch 2, batch 2: the chamfer loss is "},  // nan or inf
+      {InjectNan::Grad, "epoch 2, batch 2: the gradient of parameter '" + name + "' is nan at element 0"},
+      {InjectNan::Param, "epoch 2, batch 2: parameter or buffer '" + name + "' is nan at element 0"}};
+  for (const auto& [fault, message] : faults) {
+    TrainConfig c = tiny_config(data, base + "/fault" + std::to_string(int(fault)), 1);
+    fs::create_directories(c.out);
+    c.inject_nan = fault;
+    c.inject_nan_step = 7;
+    CHECK_THROWS_WITH_AS(run_training(c, false), doctest::Contains(message.c_str()), Error);
+    CHECK(bytes_of(c.out + "/last.safetensors") == bytes_of(one.out + "/last.safetensors"));
+    CHECK(bytes_of(c.out + "/best.safetensors") == bytes_of(one.out + "/best.safetensors"));
+    CHECK(bytes_of(c.out + "/metrics.csv") == bytes_of(one.out + "/metrics.csv"));
+    c.inject_nan = InjectNan::None;  // the fault gone, the run continues from its last good state
+    REQUIRE(run_training(c, true) == 0);
+    CHECK(bytes_of(c.out + "/last.safetensors") == bytes_of(whole.out + "/last.safetensors"));
+  }
+}
+
+TEST_CASE("faults: qloss train --inject-nan exits 1 naming the step, and the first checkpoint stays whole") {
+  const std::string data = tiny_dataset("faults_cli"), run = temp_dir("faults_cli") + "/r";
+  const Ran r = run_qloss(train_flags(data, run) + " --inject-nan grad@3");
+  CHECK_MESSAGE(r.code == 1, r.output);
+  CHECK_MESSAGE(r.output.find("qloss train: epoch 1, batch 3: the gradient of parameter '") != std::string::npos,
+                r.output);
+  check_checkpoints_whole(run, "after the NaN");
+  CHECK(fs::exists(run + "/last.safetensors"));
+  CHECK_FALSE(fs::exists(run + "/best.safetensors"));
+  const Ran bad = run_qloss(train_flags(data, run + "2") + " --inject-nan grad@0");
+  CHECK_MESSAGE(bad.code == 2, bad.output);
+}
+
+TEST_CASE("usage: a dataset that does not fit the command is a usage error (exit 2)") {
+  const std::string data = tiny_dataset("usage"), base = temp_dir("usage_data");
+  fs::create_directories(base + "/empty");
+  fs::create_directories(base + "/no_samples");
+  std::ofstream(base + "/no_samples/train.txt");
+  const std::string mixed = tiny_dataset("usage_mixed");
+  Sample s = load_sample(sample_path(mixed, "shape1"));
+  s.V.conservativeResize(s.V.rows() + 1, 3);  // one vertex more, used by no face
+  s.V.row(s.V.rows() - 1) << 0.1, 0.2, 0.3;
+  save_sample(sample_path(mixed, "shape1"), s);
+  const std::pair<std::string, std::string> cases[] = {
+      {"--data " + base + "/empty", "no train.txt"},
+      {"--data " + base + "/no_samples", "the train split has 0 samples"},
+      {"--data " + data + " --k 18", "samples have 18 vertices, the model's k = 18 needs more than k"},
+      {"--data " + mixed, "sample 'shape1' has 19 vertices, expected 18"},
+  };
+  int n = 0;
+  for (const auto& [args, message] : cases) {
+    const Ran r = run_qloss("train " + args + " --out " + base + "/run" + std::to_string(n++));
+    CHECK_MESSAGE(r.code == 2, args, "\n", r.output);
+    CHECK_MESSAGE(r.output.find(message) != std::string::npos, args, "\n", r.output);
+    CHECK_MESSAGE(r.output.find("usage: qloss train") != std::string::npos, args, "\n", r.output);
+  }
+  // eval and reconstruct: a split without samples, a sample too small for the run's k.
+  const std::string run = base + "/trained";
+  REQUIRE(run_qloss(train_flags(data, run, 1)).code == 0);
+  Sample tiny = load_sample(sample_path(data, "shape0"));
+  tiny.V.conservativeResize(4, 3);
+  tiny.F.resize(0, 3);
+  save_sample(base + "/four.safetensors", tiny);
+  const Ran no_test = run_qloss("eval --threads 1 " + run + " --data " + base + "/no_samples --split train --out " + base + "/e");
+  CHECK_MESSAGE((no_test.code == 2 && no_test.output.find("lists no samples") != std::string::npos), no_test.output);
+  const Ran small = run_qloss("reconstruct " + run + " " + base + "/four.safetensors --out " + base + "/rec");
+  CHECK_MESSAGE((small.code == 2 && small.output.find("samples have 4 vertices") != std::string::npos), small.output);
+  CHECK_FALSE(fs::exists(base + "/rec"));  // refused before anything was written
+}
+
+// A source that yields the given mesh.
+static PrepSource mesh_source(const std::string& stem, const MatrixX3d& V, const MatrixX3i& F) {
+  PrepSource s;
+  s.source = stem;
+  s.stem = stem;
+  s.load = [V, F](MatrixX3d& v, MatrixX3i& f) {
+    v = V;
+    f = F;
+  };
+  return s;
+}
+
+TEST_CASE("prep: degenerate meshes are dropped with their reason, never made into samples") {
+  const std::string out = temp_dir("prep_degenerate");
+  MatrixX3d good_V;
+  MatrixX3i good_F;
+  small_sphere(good_V, good_F);
+  MatrixX3d same = MatrixX3d::Constant(10, 3, 0.5);  // all points equal
+  MatrixX3i fan(8, 3);
+  for (int i = 0; i < 8; ++i) fan.row(i) << i, i + 1, i + 2;
+  MatrixX3d sliver(10, 3);  // a zig-zag strip 1e-14 wide: area ~1e-14 for a size of 9
+  for (int i = 0; i < 10; ++i) sliver.row(i) << i, (i % 2) * 1e-14, 0.0;
+  MatrixX3d line(10, 3);  // collinear: every face has exactly zero area
+  for (int i = 0; i < 10; ++i) line.row(i) << i, 0.0, 0.0;
+  MatrixX3d tri_V(3, 3);
+  tri_V << 0, 0, 0, 1, 0, 0, 0, 1, 0;
+  MatrixX3i tri_F(1, 3);
+  tri_F << 0, 1, 2;
+  PrepOptions o;
+  o.vertices = 30;
+  o.min_vertices = 0;  // only degeneracy drops a component here
+  o.metro_samples = 100;
+  o.progress = false;
+  const PrepResult r = prepare_dataset({mesh_source("good", good_V, good_F), mesh_source("same", same, fan),
+                                        mesh_source("sliver", sliver, fan), mesh_source("line", line, fan),
+                                        mesh_source("triangle", tri_V, tri_F)},
+                                       out, o);
+  std::map<std::string, std::string> status;
+  for (const PrepRow& row : r.rows) status[row.source] = row.status;
+  CHECK(status["good"] == "kept");
+  CHECK(status["same"] == "dropped:no-faces");  // welded to one point, every face collapses
+  CHECK(status["sliver"] == "dropped:zero-area");
+  CHECK(status["line"] == "dropped:no-faces");  // cleaning removes faces of exactly zero area
+  CHECK(status["triangle"] == "dropped:fewer-than-4-vertices");
+  CHECK(r.train.size() + r.test.size() == 1);
+  CHECK(prep_summary(r, {}).find("zero-area") != std::string::npos);
+  for (const char* stem : {"same", "sliver", "line", "triangle"})
+    CHECK_FALSE(fs::exists(sample_path(out, std::string(stem) + "_c0")));
+}
+
+}  // namespace qloss::test
