@@ -39,10 +39,6 @@ void check_finite_gradient(const Adam::Slot& s, const std::string& where) {
   if (s.param.has_grad()) check("the gradient of parameter", s.name, s.param.grad().data(), s.param.numel(), where);
 }
 
-void check_finite_gradients(const Adam& optimizer, const std::string& where) {
-  for (const Adam::Slot& s : optimizer.slots()) check_finite_gradient(s, where);
-}
-
 void check_finite_buffers(const Module& model, const std::string& where) {
   std::unordered_set<const TensorImpl*> params;
   for (const auto& [name, p] : model.named_parameters()) params.insert(p.impl());

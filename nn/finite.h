@@ -13,11 +13,8 @@ namespace qloss {
 // The index of the first NaN or Inf among data[0 .. n), or -1 when all are finite.
 int64_t first_non_finite(const float* data, int64_t n);
 
-// Every gradient of the optimiser's parameters (those that have one). `where` names the step in
-// the message ("epoch 3, batch 7").
-void check_finite_gradients(const Adam& optimizer, const std::string& where);
-
-// One optimiser slot's gradient (nothing when it has none).
+// One optimiser slot's gradient (nothing when it has none). `where` names the step in the
+// message ("epoch 3, batch 7").
 void check_finite_gradient(const Adam::Slot& slot, const std::string& where);
 
 // The buffers of the model's state_dict (BatchNorm running statistics), not its parameters.
