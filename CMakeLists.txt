@@ -30,6 +30,10 @@ target_link_options(qloss_openmp INTERFACE ${QLOSS_OPENMP_FLAGS})
 add_compile_definitions(EIGEN_DONT_PARALLELIZE QLOSS_VERSION="${PROJECT_VERSION}")
 # -Wmaybe-uninitialized: GCC 12 false positives inside Eigen's AVX-512 kernels.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
+# -fno-math-errno: sqrt, exp, ... never set errno (nothing reads it after a math call), which lets
+# loops with std::sqrt vectorise (Adam). Results are unchanged: IEEE operations round the same in
+# every lane, and the ISO C++ mode keeps -ffp-contract=off (no fused multiply-adds are invented).
+add_compile_options(-fno-math-errno)
 if(QLOSS_NATIVE)
   add_compile_options(-march=native)
 endif()

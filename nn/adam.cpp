@@ -23,32 +23,52 @@ Adam::Adam(std::vector<std::pair<std::string, Tensor>> params, AdamOptions opts)
 
 void Adam::begin_step() { ++steps; }
 
+namespace {
+
+struct AdamConsts {
+  float b1, b2, one_b1, one_b2, wd, eps, neg_step, bc2s;
+};
+
+// One chunk of the update; returns nonzero when a gradient or an updated parameter is NaN or ±Inf
+// (exponent all ones). Straight-line and restrict-qualified so that the compiler vectorises it;
+// the operations and their order are those of the formula in adam.h, so every lane rounds exactly
+// as the scalar loop would (no contraction: the build is ISO C++, -ffp-contract=off).
+template <bool kDecay>
+uint32_t adam_chunk(float* __restrict p, float* __restrict m, float* __restrict v, const float* __restrict g,
+                    int64_t n, const AdamConsts c) {
+  uint32_t flag = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const float gi = kDecay ? g[i] + c.wd * p[i] : g[i];
+    const float mi = m[i] * c.b1 + c.one_b1 * gi;
+    const float vi = v[i] * c.b2 + c.one_b2 * gi * gi;
+    const float denom = std::sqrt(vi) / c.bc2s + c.eps;
+    const float pi = p[i] + c.neg_step * mi / denom;
+    m[i] = mi, v[i] = vi, p[i] = pi;
+    uint32_t gb, pb;
+    std::memcpy(&gb, g + i, sizeof gb);
+    std::memcpy(&pb, &pi, sizeof pb);
+    flag |= uint32_t((gb & 0x7f800000u) == 0x7f800000u) | uint32_t((pb & 0x7f800000u) == 0x7f800000u);
+  }
+  return flag;
+}
+
+}  // namespace
+
 bool Adam::update(size_t slot) {
   Slot& s = slots_[slot];
   if (!s.param.has_grad()) return true;
   const double bc1 = 1.0 - std::pow(options.beta1, double(steps));
   const double bc2_sqrt = std::sqrt(1.0 - std::pow(options.beta2, double(steps)));
-  const float b1 = float(options.beta1), b2 = float(options.beta2), one_b1 = float(1.0 - options.beta1),
-              one_b2 = float(1.0 - options.beta2), wd = float(options.weight_decay), eps = float(options.eps),
-              neg_step = float(-(options.lr / bc1)), bc2s = float(bc2_sqrt);
+  const AdamConsts c{float(options.beta1),         float(options.beta2),          float(1.0 - options.beta1),
+                     float(1.0 - options.beta2),   float(options.weight_decay),   float(options.eps),
+                     float(-(options.lr / bc1)),   float(bc2_sqrt)};
   float *p = s.param.data(), *m = s.exp_avg.data(), *v = s.exp_avg_sq.data();
   const float* g = s.param.grad().data();
   constexpr int64_t kGrain = 1 << 14;
-  // A chunk is flagged when a gradient or an updated parameter is NaN or ±Inf (exponent all ones).
   std::vector<uint8_t> bad(size_t(chunk_count(s.param.numel(), kGrain)), 0);
   parallel_for(s.param.numel(), kGrain, [&](int64_t b, int64_t e) {
-    uint32_t flag = 0;
-    for (int64_t i = b; i < e; ++i) {
-      const float gi = wd != 0.0f ? g[i] + wd * p[i] : g[i];
-      m[i] = m[i] * b1 + one_b1 * gi;
-      v[i] = v[i] * b2 + one_b2 * gi * gi;
-      const float denom = std::sqrt(v[i]) / bc2s + eps;
-      p[i] = p[i] + neg_step * m[i] / denom;
-      uint32_t gb, pb;
-      std::memcpy(&gb, g + i, sizeof gb);
-      std::memcpy(&pb, p + i, sizeof pb);
-      flag |= uint32_t((gb & 0x7f800000u) == 0x7f800000u) | uint32_t((pb & 0x7f800000u) == 0x7f800000u);
-    }
+    const uint32_t flag = c.wd != 0.0f ? adam_chunk<true>(p + b, m + b, v + b, g + b, e - b, c)
+                                       : adam_chunk<false>(p + b, m + b, v + b, g + b, e - b, c);
     bad[size_t(b / kGrain)] = uint8_t(flag);
   });
   for (uint8_t f : bad)
