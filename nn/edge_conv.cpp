@@ -216,9 +216,9 @@ Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, flo
               conv.weight.shape().str(), " and BN of ", bn.channels, " channels do not fit input ", x.shape().str());
   QLOSS_CHECK(N >= 1, "conv_bn_lrelu_max: no points");
   // y (B N, C) = x Wᵀ, kept for the backward.
-  auto y = std::make_shared<std::vector<float>>(size_t(rows * C));
-  Gemm{.trans_b = true, .M = rows, .N = C, .K = D, .accumulate = false}.run(x.data(), conv.weight.data(), y->data());
-  const float* Y = y->data();
+  std::vector<float> y(size_t(rows * C));
+  Gemm{.trans_b = true, .M = rows, .N = C, .K = D, .accumulate = false}.run(x.data(), conv.weight.data(), y.data());
+  const float* Y = y.data();
   const BnTerms t = bn_terms(
       bn, rows,
       [&] {
@@ -254,40 +254,102 @@ Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, flo
     }
   });
 
+  // The backward needs y only at the argmax: keep those B·C values, not the (B N, C) matrix.
+  auto yarg = std::make_shared<std::vector<float>>(size_t(B * C));
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t c = 0; c < C; ++c) (*yarg)[size_t(b * C + c)] = Y[(b * N + (*arg)[size_t(b * C + c)]) * C + c];
+
   const Tensor weight = conv.weight, gamma = bn.weight, beta = bn.bias;
   record(out, "conv_bn_lrelu_max", {x, weight, gamma, beta},
-         [x, weight, gamma, beta, y, arg, t, B, N, D, C, rows, slope](TensorImpl& o) {
-           const float *g = o.grad.data(), *Y = y->data();
+         [x, weight, gamma, beta, yarg, arg, t, B, N, D, C, rows, slope](TensorImpl& o) {
+           const float *g = o.grad.data(), *W = weight.data(), *X = x.data();
            const int32_t* A = arg->data();
            float *gx = grad_or_null(x), *gw = grad_or_null(weight);
            std::vector<double> sums(size_t(2 * C), 0.0);
-           std::vector<float> dv(size_t(B * C));
+           std::vector<float> kd(size_t(B * C));  // dy at the argmax, less the dense terms: k_c g'_bc
            for (int64_t b = 0; b < B; ++b)
              for (int64_t c = 0; c < C; ++c) {
-               const float yv = Y[(b * N + A[b * C + c]) * C + c];
+               const float yv = (*yarg)[size_t(b * C + c)];
                const float v = yv * t.scale[size_t(c)] + t.shift[size_t(c)];
                const float d = g[b * C + c] * (v > 0.0f ? 1.0f : slope);
-               dv[size_t(b * C + c)] = d;
+               kd[size_t(b * C + c)] = d;
                sums[size_t(c)] += d;
                sums[size_t(C + c)] += double(d) * ((double(yv) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
              }
            const BnGrad bg = bn_grad(t, sums, gamma, grad_or_null(gamma), grad_or_null(beta));
            if (!gx && !gw) return;
-           // dy = k (g − mg − x̂ mgx) for every point, g nonzero only at the argmax.
-           std::vector<float> dy(size_t(rows * C));
-           parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-             for (int64_t r = r0; r < r1; ++r) {
-               const int64_t b = r / N, i = r % N;
-               for (int64_t c = 0; c < C; ++c) {
-                 const size_t cc = size_t(c);
-                 const double gi = A[b * C + c] == i ? double(dv[size_t(b * C + c)]) : 0.0;
-                 const double xh = (double(Y[r * C + c]) - t.mean[cc]) * t.rstd[cc];
-                 dy[size_t(r * C + c)] = float(bg.k[cc] * (gi - bg.mg[cc] - xh * bg.mgx[cc]));
-               }
-             }
+           const bool dense = t.training;  // eval mode: α = β = 0, dy is the sparse part alone
+           // dy_rc = k_c g_rc + α_c + β_c (y_rc − μ_c): sparse (g is nonzero at the argmax only),
+           // constant, and linear in the centred input, since y_r − μ = (x_r − x̄) Wᵀ. So neither dy
+           // nor a (B N, C) product is formed:
+           //   dW = Σ_b k g x_(b, argmax) + α (n x̄)ᵀ + diag(β) W S,   S = Σ_r (x_r − x̄)ᵀ (x_r − x̄)
+           //   dx_r = Σ_{c: argmax = r} k_c g_bc W_c + αᵀ W + (x_r − x̄) Wᵀ diag(β) W
+           // — two D x D products over the rows instead of two C x D ones (C = 1024, D = 320 in
+           // the paper model), exact up to rounding; centring keeps the sums free of cancellation.
+           std::vector<float> alpha(static_cast<size_t>(C)), betac(static_cast<size_t>(C));
+           for (int64_t c = 0; c < C; ++c) {
+             const size_t cc = size_t(c);
+             for (int64_t b = 0; b < B; ++b) kd[size_t(b * C + c)] = float(bg.k[cc] * kd[size_t(b * C + c)]);
+             alpha[cc] = float(-bg.k[cc] * bg.mg[cc]);
+             betac[cc] = float(-bg.k[cc] * bg.mgx[cc] * t.rstd[cc]);
+           }
+           const std::vector<double> xsum = channel_sums(rows, D, [&](int64_t r, double* acc) {
+             for (int64_t d = 0; d < D; ++d) acc[d] += X[r * D + d];
            });
-           if (gw) Gemm{.trans_a = true, .M = C, .N = D, .K = rows}.run(dy.data(), x.data(), gw);  // dW += dyᵀ x
-           if (gx) Gemm{.M = rows, .N = D, .K = C}.run(dy.data(), weight.data(), gx);            // dx += dy W
+           std::vector<float> xbar(static_cast<size_t>(D)), xsumf(static_cast<size_t>(D)), xc(size_t(dense ? rows * D : 0));
+           for (int64_t d = 0; d < D; ++d)
+             xbar[size_t(d)] = float(xsum[size_t(d)] / double(rows)), xsumf[size_t(d)] = float(xsum[size_t(d)]);
+           if (dense) parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+             for (int64_t r = r0; r < r1; ++r)
+               for (int64_t d = 0; d < D; ++d) xc[size_t(r * D + d)] = X[r * D + d] - xbar[size_t(d)];
+           });
+           if (gw) {
+             std::vector<float> S(size_t(D * D)), WS(size_t(C * D), 0.0f);
+             if (dense) {
+               Gemm{.trans_a = true, .M = D, .N = D, .K = rows, .accumulate = false}.run(xc.data(), xc.data(),
+                                                                                           S.data());
+               Gemm{.M = C, .N = D, .K = D, .accumulate = false}.run(W, S.data(), WS.data());
+             }
+             parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
+               for (int64_t c = c0; c < c1; ++c) {
+                 float* row = gw + c * D;
+                 const float* ws = WS.data() + c * D;
+                 const float bc = betac[size_t(c)], ac = alpha[size_t(c)];
+                 for (int64_t d = 0; d < D; ++d) row[d] += bc * ws[d] + ac * xsumf[size_t(d)];
+                 for (int64_t b = 0; b < B; ++b) {
+                   const float kv = kd[size_t(b * C + c)];
+                   const float* xr = X + (b * N + A[b * C + c]) * D;
+                   for (int64_t d = 0; d < D; ++d) row[d] += kv * xr[d];
+                 }
+               }
+             });
+           }
+           if (gx) {
+             std::vector<float> WB(size_t(C * D)), M(size_t(D * D)), constant(size_t(D), 0.0f);
+             for (int64_t c = 0; c < C; ++c)
+               for (int64_t d = 0; d < D; ++d) {
+                 WB[size_t(c * D + d)] = betac[size_t(c)] * W[c * D + d];
+                 constant[size_t(d)] += alpha[size_t(c)] * W[c * D + d];
+               }
+             if (dense) {
+               Gemm{.trans_a = true, .M = D, .N = D, .K = C, .accumulate = false}.run(W, WB.data(), M.data());
+               Gemm{.M = rows, .N = D, .K = D}.run(xc.data(), M.data(), gx);
+             }
+             // The constant for every row, then the sparse part; one task per shape, channels in
+             // order (several channels may share an argmax row).
+             parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+               for (int64_t r = r0; r < r1; ++r)
+                 for (int64_t d = 0; d < D; ++d) gx[r * D + d] += constant[size_t(d)];
+             });
+             parallel_for(B, 1, [&](int64_t b0, int64_t b1) {
+               for (int64_t b = b0; b < b1; ++b)
+                 for (int64_t c = 0; c < C; ++c) {
+                   const float kv = kd[size_t(b * C + c)];
+                   float* xr = gx + (b * N + A[b * C + c]) * D;
+                   for (int64_t d = 0; d < D; ++d) xr[d] += kv * W[c * D + d];
+                 }
+             });
+           }
          });
   return out;
 }

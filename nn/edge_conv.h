@@ -9,7 +9,10 @@
 // backward keeps P and Q and finds the argmax again, and k times fewer FLOPs go through the conv.
 //
 // The head: x (B, N, D) channels-last -> 1x1 conv (no bias) -> BN -> LeakyReLU -> max over the N
-// points -> (B, C), keeping only the conv output and the argmax for the backward.
+// points -> (B, C), keeping only the argmax and the conv output there (B·C values) for the
+// backward. Its dy is sparse + per-channel constant + a term linear in y − μ = (x − x̄) Wᵀ, so dW
+// and dx go through the D x D scatter matrix of the centred input (edge_conv.cpp): about a third of
+// the composed backward's FLOPs when C ≫ D, exact up to rounding.
 //
 // Backward of both (BN training mode; g = dL/dh at the argmax, zero elsewhere, n values/channel):
 //   dγ = Σ g x̂,  dβ = Σ g,  dy = γ rstd (g − Σg/n − x̂ Σ(g x̂)/n)   (eval mode: dy = γ rstd g)
