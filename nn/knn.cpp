@@ -1,8 +1,12 @@
-// knn.cpp: blocked distance rows by GEMM, then a one-pass selection of the k closest per row.
+// knn.cpp: blocked distance rows by GEMM, then a bounded selection of the k closest per row.
 #include "nn/knn.h"
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cstring>
+#include <limits>
+#include <utility>
+#include <vector>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -15,7 +19,103 @@ using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 // O(threads * kRows * N) instead of O(B * N * N), and blocks are fixed whatever the thread count.
 static constexpr int64_t kRows = 64;
 
-Indices knn(const Tensor& feat, int64_t k) {
+// Selection in one row, in two steps that give exactly the k smallest by (distance, index):
+//  1. A bound. The row, padded with +inf to whole groups of kLanes x kDepth, is cut into blocks
+//     (lane t of kDepth consecutive kLanes-wide vectors: vertical minima, which vectorise). The
+//     k blocks with the smallest minima hold k distinct points at or below the k-th smallest
+//     block minimum τ, so the true k-th distance is ≤ τ. For 2500 points, k = 20 and 80 blocks,
+//     only ~1 % of the row is ≤ τ.
+//  2. The points with distance ≤ τ (all in the blocks with minimum ≤ τ), sorted by (distance,
+//     index); the first k.
+// A row with a NaN, or with fewer than k candidates, takes the plain one-pass insertion (insert_select),
+// the reference this must equal (tests/nn/test_knn.cpp).
+static constexpr int64_t kLanes = 16, kDepth = 32, kGroup = kLanes * kDepth;
+// 16 floats as one value (GCC/Clang vector extension; one AVX-512 register, or several narrower
+// ones elsewhere): the vertical minima, which GCC 12 does not vectorise from a plain loop.
+using Lanes = float __attribute__((vector_size(kLanes * sizeof(float))));
+
+// One pass keeping the k best so far sorted by (distance, index): a later point enters only when
+// strictly closer than the current k-th, so equal distances keep the lower index.
+static void insert_select(const float* d, int64_t N, int64_t k, float* best, int32_t* order) {
+  int64_t held = 0;
+  for (int64_t j = 0; j < N; ++j) {
+    const float dj = d[j];
+    if (held == k && !(dj < best[k - 1])) continue;
+    int64_t at = held < k ? held++ : k - 1;
+    while (at > 0 && dj < best[at - 1]) {
+      best[at] = best[at - 1];
+      order[at] = order[at - 1];
+      --at;
+    }
+    best[at] = dj;
+    order[at] = int32_t(j);
+  }
+}
+
+struct RowSelect {
+  std::vector<float> minima, ranked, best;
+  std::vector<uint64_t> candidates;
+  std::vector<int32_t> order;
+};
+
+// A candidate as one integer ordered by (distance, index): the distance's bits made monotone
+// (negative floats flipped whole, others get the sign bit), −0 first turned into +0 so that it
+// ties with +0 as the comparison does.
+static uint64_t candidate_key(float distance, int64_t j) {
+  const float canonical = distance + 0.0f;
+  uint32_t u;
+  std::memcpy(&u, &canonical, sizeof u);
+  u = (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+  return (uint64_t(u) << 32) | uint64_t(uint32_t(j));
+}
+
+// d: the row's N distances followed by +inf padding up to a multiple of kGroup.
+static void select_row(const float* d, int64_t N, int64_t k, bool bounded, RowSelect& s, int64_t* out) {
+  const int64_t groups = (N + kGroup - 1) / kGroup, blocks = groups * kLanes;
+  if (bounded && blocks >= k) {
+    s.minima.resize(size_t(blocks));
+    for (int64_t g = 0; g < groups; ++g) {
+      const float* v = d + g * kGroup;
+      Lanes m, x;
+      std::memcpy(&m, v, sizeof m);
+      for (int64_t r = 1; r < kDepth; ++r) {
+        std::memcpy(&x, v + r * kLanes, sizeof x);
+        m = x < m ? x : m;
+      }
+      std::memcpy(s.minima.data() + g * kLanes, &m, sizeof m);
+    }
+    s.ranked = s.minima;
+    std::nth_element(s.ranked.begin(), s.ranked.begin() + (k - 1), s.ranked.end());
+    const float tau = s.ranked[size_t(k - 1)];
+    // Every point ≤ τ lies in a block whose minimum is ≤ τ: only those (about k) are read.
+    s.candidates.clear();
+    for (int64_t blk = 0; blk < blocks; ++blk) {
+      if (!(s.minima[size_t(blk)] <= tau)) continue;
+      const int64_t first = (blk / kLanes) * kGroup + blk % kLanes;
+      for (int64_t r = 0; r < kDepth; ++r) {
+        const int64_t j = first + r * kLanes;
+        if (d[j] <= tau && j < N) s.candidates.push_back(candidate_key(d[j], j));
+      }
+    }
+    if (int64_t(s.candidates.size()) >= k) {
+      uint64_t* c = s.candidates.data();  // insertion sort: about k + 3 keys
+      for (size_t i = 1; i < s.candidates.size(); ++i) {
+        const uint64_t key = c[i];
+        size_t at = i;
+        for (; at > 0 && c[at - 1] > key; --at) c[at] = c[at - 1];
+        c[at] = key;
+      }
+      for (int64_t j = 0; j < k; ++j) out[j] = int64_t(uint32_t(c[j]));
+      return;
+    }
+  }
+  s.best.resize(size_t(k));
+  s.order.resize(size_t(k));
+  insert_select(d, N, k, s.best.data(), s.order.data());
+  for (int64_t j = 0; j < k; ++j) out[j] = s.order[size_t(j)];
+}
+
+Indices knn(const Tensor& feat, int64_t k, KnnSelect select) {
   QLOSS_CHECK(feat.rank() == 3, "knn: features of shape ", feat.shape().str(), ", expected [B, N, D]");
   const int64_t B = feat.size(0), N = feat.size(1), D = feat.size(2);
   QLOSS_CHECK(k >= 1 && k <= N, "knn: k = ", k, " must be in [1, ", N, "] for ", N, " points");
@@ -27,46 +127,25 @@ Indices knn(const Tensor& feat, int64_t k) {
     for (int64_t d = 0; d < D; ++d) s += f[d] * f[d];
     sq[size_t(i)] = s;
   }
-  const int64_t blocks = (N + kRows - 1) / kRows;
+  const int64_t blocks = (N + kRows - 1) / kRows, padded = (N + kGroup - 1) / kGroup * kGroup;
   parallel_for(B * blocks, 1, [&](int64_t begin, int64_t end) {
     RowMatrix dist;
-    std::vector<int32_t> order(static_cast<size_t>(k));
-    std::vector<float> best(static_cast<size_t>(k));
+    RowSelect selection;
+    std::vector<float> row(size_t(padded), std::numeric_limits<float>::infinity());
     for (int64_t job = begin; job < end; ++job) {
       const int64_t b = job / blocks, i0 = (job % blocks) * kRows, rows = std::min(kRows, N - i0);
       Eigen::Map<const RowMatrix> F(feat.data() + b * N * D, N, D);
       dist.noalias() = F.middleRows(i0, rows) * F.transpose();  // (rows, N) dot products
       const float* sqb = sq.data() + b * N;
       for (int64_t r = 0; r < rows; ++r) {
-        float* d = dist.data() + r * N;
+        const float* dot = dist.data() + r * N;
         const float si = sqb[i0 + r];
-        for (int64_t j = 0; j < N; ++j) d[j] = si - 2.0f * d[j] + sqb[j];
-        // One pass keeping the k best so far sorted by (distance, index): a later point enters only
-        // when strictly closer than the current k-th, so equal distances keep the lower index.
-        int64_t held = 0;
-        for (int64_t j0 = 0; j0 < N; j0 += 16) {
-          const int64_t j1 = std::min(N, j0 + 16);
-          if (held == k && j1 - j0 == 16) {  // screen 16 at a time: most blocks hold no closer point
-            const float worst = best[size_t(k - 1)];
-            int closer = 0;
-            for (int t = 0; t < 16; ++t) closer += d[j0 + t] < worst;
-            if (closer == 0) continue;
-          }
-          for (int64_t j = j0; j < j1; ++j) {
-            const float dj = d[j];
-            if (held == k && !(dj < best[size_t(k - 1)])) continue;
-            int64_t at = held < k ? held++ : k - 1;
-            while (at > 0 && dj < best[size_t(at - 1)]) {
-              best[size_t(at)] = best[size_t(at - 1)];
-              order[size_t(at)] = order[size_t(at - 1)];
-              --at;
-            }
-            best[size_t(at)] = dj;
-            order[size_t(at)] = int32_t(j);
-          }
+        uint32_t nan = 0;
+        for (int64_t j = 0; j < N; ++j) {
+          row[size_t(j)] = si - 2.0f * dot[j] + sqb[j];
+          nan |= uint32_t(row[size_t(j)] != row[size_t(j)]);
         }
-        int64_t* o = out.data.data() + ((b * N) + i0 + r) * k;
-        for (int64_t j = 0; j < k; ++j) o[j] = order[size_t(j)];
+        select_row(row.data(), N, k, nan == 0 && select == KnnSelect::kBounded, selection, out.data.data() + ((b * N) + i0 + r) * k);
       }
     }
   });

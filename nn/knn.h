@@ -10,6 +10,11 @@
 
 namespace qloss {
 
-Indices knn(const Tensor& feat, int64_t k);
+// kBounded (the default) finds each row's k smallest by first bounding the k-th distance from
+// block minima (knn.cpp); kOnePass is the plain one-pass insertion over the whole row, its test
+// oracle: both give the same indices for the same distances, bit for bit.
+enum class KnnSelect { kBounded, kOnePass };
+
+Indices knn(const Tensor& feat, int64_t k, KnnSelect select = KnnSelect::kBounded);
 
 }  // namespace qloss

@@ -2,6 +2,8 @@
 // forward output and every parameter gradient against PyTorch (fixture model.safetensors).
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -36,6 +38,71 @@ TEST_CASE("model: knn lists the k closest points, itself first, ties to the lowe
   CHECK(std::vector<int64_t>(idx.data.begin() + 8, idx.data.begin() + 12) == std::vector<int64_t>{2, 1, 3, 0});
   CHECK(std::vector<int64_t>(idx.data.begin() + 16, idx.data.begin() + 20) == std::vector<int64_t>{4, 3, 2, 1});
   CHECK_THROWS_WITH(knn(f, 6), doctest::Contains("k = 6 must be in [1, 5]"));
+}
+
+// Brute force: squared distances of integer features are exact in any summation order, so they
+// equal knn's own; sorted by (distance, index), first k.
+static std::vector<int64_t> knn_reference(const std::vector<float>& f, int64_t B, int64_t N, int64_t D, int64_t k) {
+  std::vector<int64_t> out;
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t i = 0; i < N; ++i) {
+      std::vector<std::pair<double, int64_t>> row;
+      for (int64_t j = 0; j < N; ++j) {
+        double d = 0.0;
+        for (int64_t c = 0; c < D; ++c) {
+          const double e = double(f[size_t((b * N + i) * D + c)]) - double(f[size_t((b * N + j) * D + c)]);
+          d += e * e;
+        }
+        row.emplace_back(d, j);
+      }
+      std::sort(row.begin(), row.end());
+      for (int64_t j = 0; j < k; ++j) out.push_back(row[size_t(j)].second);
+    }
+  return out;
+}
+
+TEST_CASE("model: knn equals brute force, ties included, for any N, k and width") {
+  // Small integer coordinates: many exact ties, which must go to the lowest index. N = 300 has
+  // fewer blocks than k and takes the one-pass path; the others the bounded selection, with a
+  // part-filled last group (700, 2500) or none (1024).
+  Rng rng(7, 0);
+  for (auto [N, D, k, range] : std::vector<std::array<int64_t, 4>>{
+           {300, 3, 20, 4}, {700, 3, 20, 4}, {1024, 8, 20, 2}, {2500, 3, 20, 6}, {700, 64, 20, 1},
+           {700, 3, 1, 4}, {513, 2, 513, 3}, {2500, 16, 40, 1}}) {
+    CAPTURE(N);
+    CAPTURE(D);
+    CAPTURE(k);
+    const int64_t B = 2;
+    std::vector<float> f(size_t(B * N * D));
+    for (float& v : f) v = float(int64_t(rng.below(uint32_t(2 * range + 1))) - range);
+    const Indices idx = knn(Tensor::from({B, N, D}, f), k);
+    CHECK(idx.data == knn_reference(f, B, N, D, k));
+  }
+}
+
+TEST_CASE("model: knn's bounded selection equals the one-pass oracle on real-valued features") {
+  // Rounded distances, including slightly negative self-distances and −0: both selections see
+  // the same floats and must pick the same indices in the same order.
+  Rng rng(11, 0);
+  for (auto [N, D, scale] : std::vector<std::array<double, 3>>{{2500, 3, 1.0}, {1500, 64, 0.1}, {777, 5, 1e3}}) {
+    CAPTURE(N);
+    std::vector<float> f(size_t(2 * N * D));
+    for (float& v : f) v = float(scale * rng.normal());
+    for (int64_t i = 0; i < 50; ++i)  // some duplicated points: exact ties at distance 0
+      std::copy_n(f.data() + i * int64_t(D), int64_t(D), f.data() + (int64_t(N) - 1 - i) * int64_t(D));
+    const Tensor t = Tensor::from({2, int64_t(N), int64_t(D)}, f);
+    CHECK(knn(t, 20).data == knn(t, 20, KnnSelect::kOnePass).data);
+  }
+}
+
+TEST_CASE("model: knn on NaN or infinite features returns in-range indices") {
+  for (float bad : {NAN, INFINITY, 1e30f}) {
+    std::vector<float> f(size_t(1000 * 3));
+    for (size_t i = 0; i < f.size(); ++i) f[i] = float(i % 17);
+    f[3 * 500 + 1] = bad;
+    const Indices idx = knn(Tensor::from({1, 1000, 3}, f), 20);
+    for (int64_t j : idx.data) CHECK((j >= 0 && j < 1000));
+  }
 }
 
 TEST_CASE("model: the regular uv grid covers the unit square") {
