@@ -2,6 +2,7 @@
 // per-channel statistics, the affine, the running-statistics update and the backward's
 // coefficients, exactly as batch_norm (nn/batchnorm.h) defines them. Internal to nn/.
 #pragma once
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -26,6 +27,35 @@ std::vector<double> channel_sums(int64_t rows, int64_t width, Body&& body) {
   });
   for (int64_t ch = 0; ch < chunks; ++ch)
     for (int64_t c = 0; c < width; ++c) total[size_t(c)] += partial[size_t(ch * width + c)];
+  return total;
+}
+
+// Σ of f(b, l) over b in [0, rows) and l in [0, n), in double, as kSumLanes interleaved partial
+// sums (lane l mod kSumLanes) added in one fixed order: the same bits at any thread count, and the
+// adds are independent (a single running sum waits ~4 cycles per element). Several sums at once:
+// f returns a std::array<double, S> of its terms.
+inline constexpr int64_t kSumLanes = 8;
+
+template <size_t S, class F>
+std::array<double, S> lane_sums(int64_t rows, int64_t n, F&& f) {
+  std::array<std::array<double, kSumLanes>, S> acc{};
+  for (int64_t b = 0; b < rows; ++b) {
+    int64_t l = 0;
+    for (; l + kSumLanes <= n; l += kSumLanes)
+      for (int64_t j = 0; j < kSumLanes; ++j) {
+        const std::array<double, S> v = f(b, l + j);
+        for (size_t s = 0; s < S; ++s) acc[s][size_t(j)] += v[s];
+      }
+    for (; l < n; ++l) {
+      const std::array<double, S> v = f(b, l);
+      for (size_t s = 0; s < S; ++s) acc[s][size_t(l % kSumLanes)] += v[s];
+    }
+  }
+  std::array<double, S> total{};
+  for (size_t s = 0; s < S; ++s) {
+    const std::array<double, kSumLanes>& a = acc[s];
+    total[s] = ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+  }
   return total;
 }
 

@@ -1,6 +1,7 @@
 // bn_relu_conv.cpp: the fused hidden layer of the decoder (see bn_relu_conv.h).
 #include "nn/bn_relu_conv.h"
 
+#include <array>
 #include <memory>
 
 #include "core/gemm.h"
@@ -28,16 +29,14 @@ Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
               x.shape().str(), " for a BN of ", bn.channels, " channels and a conv ", conv.weight.shape().str());
   const int64_t B = x.size(0), C = x.size(1), L = x.size(2), Cout = conv.out_channels;
   const float* X = x.data();
-  // Per channel c, Σ over (b, l) of f(x), in (b, l) order: one thread per channel.
+  // Per channel c, Σ over (b, l) of f(x) (lane_sums): one thread per channel.
   auto per_channel = [&](auto f) {
     std::vector<double> s(static_cast<size_t>(C), 0.0);
     parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
-      for (int64_t c = c0; c < c1; ++c) {
-        double acc = 0.0;
-        for (int64_t b = 0; b < B; ++b)
-          for (int64_t l = 0; l < L; ++l) acc += f(X[(b * C + c) * L + l], c);
-        s[size_t(c)] = acc;
-      }
+      for (int64_t c = c0; c < c1; ++c)
+        s[size_t(c)] = lane_sums<1>(B, L, [&](int64_t b, int64_t l) {
+          return std::array<double, 1>{f(X[(b * C + c) * L + l], c)};
+        })[0];
     });
     return s;
   };
@@ -81,16 +80,17 @@ Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
     parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
       for (int64_t c = c0; c < c1; ++c) {
         const double mean = t.mean[size_t(c)], rstd = t.rstd[size_t(c)];
-        double sg = 0.0, sgx = 0.0;
         for (int64_t b = 0; b < B; ++b)
           for (int64_t l = 0; l < L; ++l) {
             const int64_t i = (b * C + c) * L + l;
             if (!(a[size_t(i)] > 0.0f)) dz[size_t(i)] = 0.0f;
-            sg += dz[size_t(i)];
-            sgx += double(dz[size_t(i)]) * ((X[i] - mean) * rstd);
           }
-        sums[size_t(c)] = sg;
-        sums[size_t(C + c)] = sgx;
+        const std::array<double, 2> s = lane_sums<2>(B, L, [&](int64_t b, int64_t l) {
+          const int64_t i = (b * C + c) * L + l;
+          return std::array<double, 2>{double(dz[size_t(i)]), double(dz[size_t(i)]) * ((X[i] - mean) * rstd)};
+        });
+        sums[size_t(c)] = s[0];
+        sums[size_t(C + c)] = s[1];
       }
     });
     const BnGrad bg = bn_grad(t, sums, gamma, ggamma, gbeta);
