@@ -2,6 +2,7 @@
 // activations are (1, C, B M), so each layer is one matrix product with B M columns.
 #include "nn/atlasnet.h"
 
+#include <array>
 #include <cmath>
 
 #include "core/autograd.h"
@@ -9,6 +10,7 @@
 #include "core/gemm.h"
 #include "core/parallel.h"
 #include "core/profile.h"
+#include "nn/bn_kernels.h"
 #include "nn/bn_relu_conv.h"
 #include "core/ops.h"
 
@@ -58,16 +60,16 @@ Tensor patch_input(const Tensor& uv, const Tensor& z, const Conv1d& conv) {
     parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
       for (int64_t c = c0; c < c1; ++c) {
         double du = 0.0, dv = 0.0, sum = 0.0;
-        for (int64_t bb = 0; bb < B; ++bb) {
-          double sb = 0.0;
-          for (int64_t m = bb * M; m < (bb + 1) * M; ++m) {
-            const double gc = g[c * P + m];
-            sb += gc;
-            du += gc * U[m];
-            dv += gc * U[P + m];
-          }
-          s[size_t(bb * C + c)] = float(sb);
-          sum += sb;
+        for (int64_t bb = 0; bb < B; ++bb) {  // Σ_m dh, Σ_m dh u, Σ_m dh v over shape bb's points
+          const float *gb_ = g + c * P + bb * M, *u = U + bb * M, *v = U + P + bb * M;
+          const std::array<double, 3> t = lane_sums<3>(1, M, [&](int64_t, int64_t m) {
+            const double gc = gb_[m];
+            return std::array<double, 3>{gc, gc * u[m], gc * v[m]};
+          });
+          s[size_t(bb * C + c)] = float(t[0]);
+          sum += t[0];
+          du += t[1];
+          dv += t[2];
         }
         if (gw) gw[c * Cin] += float(du), gw[c * Cin + 1] += float(dv);
         if (gb) gb[c] += float(sum);

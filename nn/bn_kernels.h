@@ -1,6 +1,7 @@
 // bn_kernels.h: BatchNorm's arithmetic for the fused ops of nn/ (edge_conv, bn_relu_conv) — the
 // per-channel statistics, the affine, the running-statistics update and the backward's
-// coefficients, exactly as batch_norm (nn/batchnorm.h) defines them. Internal to nn/.
+// coefficients, exactly as batch_norm (nn/batchnorm.h) defines them — and the deterministic
+// reductions those ops (and patch_input) sum with. Internal to nn/.
 #pragma once
 #include <array>
 #include <cmath>
