@@ -45,6 +45,8 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
     QLOSS_CHECK(j >= 0 && j < N, "edge_conv: neighbour index ", j, " out of range [0, ", N, ")");
     (*nbr)[size_t(e)] = int32_t((e / (N * k)) * N + j);
   }
+  auto cnt = std::make_shared<std::vector<int32_t>>(size_t(rows), 0);  // incoming edges per point
+  for (int64_t e = 0; e < rows * k; ++e) ++(*cnt)[size_t((*nbr)[size_t(e)])];
 
   // wcat (2C, D): rows [0, C) = W1 − W2 (applied to f_i), rows [C, 2C) = W2 (applied to f_j).
   auto wcat = std::make_shared<std::vector<float>>(size_t(2 * C * D));
@@ -62,16 +64,12 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
 
   const BnTerms t = bn_terms(
       bn, rows * k,
-      [&] {
+      [&] {  // Σ over edges of P_i + Q_j = k Σ_i P_i + Σ_j cnt_j Q_j: per point, no edge pass
+        const double kk = double(k);
         return channel_sums(rows, C, [&](int64_t r, double* acc) {
           const float* p = PQ + r * 2 * C;
-          float* row = scratch(C);
-          std::fill(row, row + C, 0.0f);
-          for (int64_t j = 0; j < k; ++j) {
-            const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
-            for (int64_t c = 0; c < C; ++c) row[c] += p[c] + q[c];
-          }
-          for (int64_t c = 0; c < C; ++c) acc[c] += row[c];
+          const double nj = double((*cnt)[size_t(r)]);
+          for (int64_t c = 0; c < C; ++c) acc[c] += kk * double(p[c]) + nj * double(p[C + c]);
         });
       },
       [&](const std::vector<double>& mean) {
@@ -114,7 +112,7 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
 
   const Tensor weight = conv.weight, gamma = bn.weight, beta = bn.bias;
   record(h, "edge_conv", {feat, weight, gamma, beta},
-         [feat, weight, gamma, beta, pq, wcat, nbr, t, B, N, D, C, k, rows, slope](TensorImpl& out) {
+         [feat, weight, gamma, beta, pq, wcat, nbr, cnt, t, B, N, D, C, k, rows, slope](TensorImpl& out) {
            const float *g = out.grad.data(), *H = out.data.data();
            const float* PQ = pq->data();
            const int32_t* NB = nbr->data();
@@ -122,16 +120,18 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
            // One pass per row: A[r, c], the first neighbour slot whose value is the output (NaN: the
            // first NaN; slots visited last to first, so the lowest match is written last) and y* =
            // P_r + Q_A there; then dv = dL/d(BN output) at that edge, and sums = [Σ dv | Σ dv x̂].
+           // The same walk sums the neighbours' Q: SQ_r = Σ_{j ∈ N(r)} Q_j, for dP below.
            std::vector<uint16_t> arg(size_t(rows * C));
-           std::vector<float> dv(size_t(rows * C));
+           std::vector<float> dv(size_t(rows * C)), SQ(size_t(rows * C));
            uint16_t* A = arg.data();
            const std::vector<double> sums = channel_sums(rows, 2 * C, [&](int64_t r, double* acc) {
              const float *scale = t.scale.data(), *shift = t.shift.data();
              const float *p = PQ + r * 2 * C, *h = H + r * C;
              uint16_t* a = A + r * C;
-             float* ystar = scratch(C);
+             float *ystar = scratch(C), *sq = SQ.data() + r * C;
              for (int64_t j = k - 1; j >= 0; --j) {
                const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
+               for (int64_t c = 0; c < C; ++c) sq[c] += q[c];  // own loop: keeps the next one vectorised
                for (int64_t c = 0; c < C; ++c) {
                  const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
                  const bool hit = v == h[c] || (v != v && h[c] != h[c]);
@@ -154,8 +154,6 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
            // Float sums of ~k terms: these are the small correction terms of the BN backward.
            const int64_t blocks = (C + 63) / 64;
            std::vector<float> G(size_t(rows * C), 0.0f), SP(size_t(rows * C), 0.0f);
-           std::vector<int32_t> cnt(size_t(rows), 0);
-           for (int64_t e = 0; e < rows * k; ++e) ++cnt[size_t(NB[e])];
            parallel_for(B * blocks, 1, [&](int64_t t0, int64_t t1) {
              for (int64_t task = t0; task < t1; ++task) {
                const int64_t b = task / blocks, c0 = (task % blocks) * 64, c1 = std::min(C, c0 + 64);
@@ -173,20 +171,14 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
            // dQ_j = k (G_j − cnt_j mg − mgx rstd (SP_j + cnt_j (Q_j − mean))).
            std::vector<float> dpq(size_t(rows * 2 * C));
            parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-             std::vector<float> sq(static_cast<size_t>(C));
              for (int64_t r = r0; r < r1; ++r) {
-               const float* p = PQ + r * 2 * C;
-               std::fill(sq.begin(), sq.end(), 0.0f);
-               for (int64_t j = 0; j < k; ++j) {
-                 const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
-                 for (int64_t c = 0; c < C; ++c) sq[size_t(c)] += q[c];
-               }
-               const double kk = double(k), nj = double(cnt[size_t(r)]);
+               const float *p = PQ + r * 2 * C, *sq = SQ.data() + r * C;
+               const double kk = double(k), nj = double((*cnt)[size_t(r)]);
                for (int64_t c = 0; c < C; ++c) {
                  const size_t cc = size_t(c);
                  const double m = t.mean[cc], rs = t.rstd[cc];
                  dpq[size_t(r * 2 * C + c)] = float(
-                     bg.k[cc] * (dv[size_t(r * C + c)] - kk * bg.mg[cc] - bg.mgx[cc] * rs * (kk * (p[c] - m) + sq[cc])));
+                     bg.k[cc] * (dv[size_t(r * C + c)] - kk * bg.mg[cc] - bg.mgx[cc] * rs * (kk * (p[c] - m) + sq[c])));
                  dpq[size_t(r * 2 * C + C + c)] =
                      float(bg.k[cc] * (G[size_t(r * C + c)] - nj * bg.mg[cc] -
                                        bg.mgx[cc] * rs * (SP[size_t(r * C + c)] + nj * (p[C + c] - m))));
