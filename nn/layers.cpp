@@ -1,4 +1,4 @@
-// layers.cpp: Linear (composed from core ops) and pointwise convolutions (one fused op, conv1x1).
+// layers.cpp: Linear (one op, linear) and pointwise convolutions (one op, conv1x1).
 //
 // Default initialisation is PyTorch's: kaiming_uniform_(a = sqrt(5)) for the weight, which is
 // U(-1/sqrt(fan_in), 1/sqrt(fan_in)), and the same bound for the bias. The numbers come from our
@@ -34,9 +34,39 @@ void Linear::reset_parameters(Rng& rng) {
   if (bias.defined()) uniform_fill(bias, bound, rng);
 }
 
+// y (B, out) = x Wᵀ + bias with the (out, in) weight used in place (no transposed copy):
+//   dx = dy W,   dW = dyᵀ x,   dbias = Σ_b dy_b
+// Its composition, matmul(x, transpose(W)) + bias, is the test oracle (tests/nn/test_layers.cpp).
+static Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
+  const int64_t B = x.size(0), In = weight.size(1), Out = weight.size(0);
+  Tensor y = empty_like_shape({B, Out});
+  Gemm{.trans_b = true, .M = B, .N = Out, .K = In, .accumulate = false}.run(x.data(), weight.data(), y.data());
+  if (bias.defined())
+    for (int64_t b = 0; b < B; ++b)
+      for (int64_t o = 0; o < Out; ++o) y.data()[b * Out + o] += bias.data()[o];
+  std::vector<Tensor> inputs{x, weight};
+  if (bias.defined()) inputs.push_back(bias);
+  record(y, "linear", inputs, [x, weight, bias, B, In, Out](TensorImpl& out) {
+    const float* g = out.grad.data();
+    if (float* gx = grad_or_null(x)) Gemm{.M = B, .N = In, .K = Out}.run(g, weight.data(), gx);
+    if (float* gw = grad_or_null(weight)) Gemm{.trans_a = true, .M = Out, .N = In, .K = B}.run(g, x.data(), gw);
+    if (float* gb = bias.defined() ? grad_or_null(bias) : nullptr)
+      for (int64_t o = 0; o < Out; ++o) {
+        double s = 0.0;
+        for (int64_t b = 0; b < B; ++b) s += g[b * Out + o];
+        gb[o] += float(s);
+      }
+  });
+  return y;
+}
+
 Tensor Linear::forward(const Tensor& x) const {
   QLOSS_CHECK(x.rank() == 2 && x.size(1) == weight.size(1), "Linear: input of shape ", x.shape().str(),
               " does not match weight ", weight.shape().str(), " (expected [batch, ", weight.size(1), "])");
+  return linear(x, weight, bias);
+}
+
+Tensor Linear::forward_composed(const Tensor& x) const {
   Tensor y = matmul(x, transpose(weight, 0, 1));
   return bias.defined() ? add(y, bias) : y;
 }

@@ -15,7 +15,8 @@ namespace qloss {
 class Linear : public Module {
  public:
   Linear(int64_t in_features, int64_t out_features, bool bias = true);
-  Tensor forward(const Tensor& x) const;
+  Tensor forward(const Tensor& x) const;           // one op: the weight used in place
+  Tensor forward_composed(const Tensor& x) const;  // matmul(x, Wᵀ) + b: forward's test oracle
   void reset_parameters(Rng& rng) override;
 
   Tensor weight, bias;  // bias undefined when built without one

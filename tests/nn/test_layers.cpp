@@ -49,6 +49,31 @@ TEST_CASE("gradcheck: Linear, Conv1d and Conv2d modules") {
             {random_input({2, 3, 2, 4}, Domain::Any, rng), c2.weight}, 33);
 }
 
+TEST_CASE("Linear: the one-op forward equals its composition, with and without bias") {
+  Rng rng(14, 0);
+  for (bool with_bias : {true, false}) {
+    Linear lin(37, 300, with_bias);  // wider than one 256-column GEMM tile
+    init_parameters(lin, InitScheme::PyTorch, rng);
+    Tensor x1 = random_input({5, 37}, Domain::Any, rng), x2 = detach(x1).set_requires_grad(true);
+    Tensor fused = lin.forward(x1);
+    std::vector<float> R(size_t(fused.numel()));
+    for (float& r : R) r = rng.normal();
+    fused.backward(Tensor::from(fused.shape(), R));
+    const std::vector<float> gw = lin.weight.grad(), gb = with_bias ? lin.bias.grad() : std::vector<float>{};
+    REQUIRE(gw.size() == 300 * 37);
+    REQUIRE(gb.size() == (with_bias ? 300u : 0u));
+    lin.zero_grad();
+    Tensor composed = lin.forward_composed(x2);
+    composed.backward(Tensor::from(composed.shape(), R));
+    for (int64_t i = 0; i < fused.numel(); ++i)
+      REQUIRE(fused.data()[i] == doctest::Approx(composed.data()[i]).epsilon(1e-5).scale(1e-6));
+    for (int64_t i = 0; i < x1.numel(); ++i)
+      REQUIRE(x1.grad()[size_t(i)] == doctest::Approx(x2.grad()[size_t(i)]).epsilon(1e-5).scale(1e-6));
+    for (size_t i = 0; i < gw.size(); ++i) REQUIRE(gw[i] == doctest::Approx(lin.weight.grad()[i]).epsilon(1e-5).scale(1e-6));
+    for (size_t i = 0; i < gb.size(); ++i) REQUIRE(gb[i] == doctest::Approx(lin.bias.grad()[i]).epsilon(1e-5).scale(1e-6));
+  }
+}
+
 TEST_CASE("batch_norm: the fused kernel equals its composition") {
   Rng rng(13, 0);
   Tensor x1 = random_input({4, 6, 7, 3}, Domain::Any, rng), x2 = detach(x1).set_requires_grad(true);
