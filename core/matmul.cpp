@@ -3,8 +3,9 @@
 //   C = A B          dA = dC Bᵀ          dB = Aᵀ dC
 //
 // Batched products run one product per batch; an operand of rank 2 is shared by all batches and
-// its gradient sums the batches in order. Every product is cut into fixed 64 x 256 tiles of C, one
-// thread per tile, so the floating-point result does not depend on the thread count.
+// its gradient sums the batches in order. Every product is cut into equal tiles of C of at most
+// 64 x 256, fixed by the shape, one thread per tile, so the floating-point result does not depend
+// on the thread count.
 #include <Eigen/Core>
 
 #include "core/autograd.h"
@@ -27,13 +28,17 @@ void Gemm::run(const float* A, const float* B, float* C) const {
   const int64_t ra = trans_a ? K : M, ca = trans_a ? M : K, rb = trans_b ? N : K, cb = trans_b ? K : N;
   const int64_t la = lda ? lda : ca, lb = ldb ? ldb : cb, lc = ldc ? ldc : N;
   const int64_t tm = (M + kTileRows - 1) / kTileRows, tn = (N + kTileCols - 1) / kTileCols;
+  // Equal tiles for the shape (513 rows: 9 of 57, not 8 of 64 and one of 1), so that the threads
+  // get equal work; widths a multiple of 16 floats. Set by (M, N) alone, never the thread count.
+  const int64_t th = (M + tm - 1) / tm, tw = std::min(kTileCols, ((N + tn - 1) / tn + 15) / 16 * 16);
   const int64_t tiles = tm * tn, jobs = sum_batches ? tiles : tiles * batches;
   parallel_for(jobs, 1, [&](int64_t begin, int64_t end) {
     for (int64_t job = begin; job < end; ++job) {
       const int64_t tile = job % tiles, first = sum_batches ? 0 : job / tiles;
       const int64_t last = sum_batches ? batches : first + 1;
-      const int64_t i0 = (tile / tn) * kTileRows, j0 = (tile % tn) * kTileCols;
-      const int64_t mi = std::min(kTileRows, M - i0), nj = std::min(kTileCols, N - j0);
+      const int64_t i0 = (tile / tn) * th, j0 = (tile % tn) * tw;
+      const int64_t mi = std::min(th, M - i0), nj = std::min(tw, N - j0);
+      if (mi <= 0 || nj <= 0) continue;  // rounding the width up can leave the last column of tiles empty
       for (int64_t b = first; b < last; ++b) {
         Map c(C + (sum_batches ? 0 : b * stride_c), M, N, Stride(lc));
         auto block = c.block(i0, j0, mi, nj);
