@@ -53,20 +53,31 @@ static void insert_select(const float* d, int64_t N, int64_t k, float* best, int
 }
 
 struct RowSelect {
-  std::vector<float> minima, ranked, best;
+  std::vector<float> minima, best;
+  std::vector<uint32_t> keys;
   std::vector<uint64_t> candidates;
   std::vector<int32_t> order;
 };
 
-// A candidate as one integer ordered by (distance, index): the distance's bits made monotone
-// (negative floats flipped whole, others get the sign bit), −0 first turned into +0 so that it
-// ties with +0 as the comparison does.
-static uint64_t candidate_key(float distance, int64_t j) {
-  const float canonical = distance + 0.0f;
+// A non-NaN float as an unsigned integer in the same order: the bits made monotone (negative
+// floats flipped whole, others get the sign bit), −0 first turned into +0 so that it ties with +0
+// as the comparison does. from_ordered_bits inverts it.
+static uint32_t ordered_bits(float x) {
+  const float canonical = x + 0.0f;
   uint32_t u;
   std::memcpy(&u, &canonical, sizeof u);
-  u = (u & 0x80000000u) ? ~u : (u | 0x80000000u);
-  return (uint64_t(u) << 32) | uint64_t(uint32_t(j));
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+static float from_ordered_bits(uint32_t key) {
+  const uint32_t u = (key & 0x80000000u) ? (key ^ 0x80000000u) : ~key;
+  float x;
+  std::memcpy(&x, &u, sizeof x);
+  return x;
+}
+
+// A candidate as one integer ordered by (distance, index).
+static uint64_t candidate_key(float distance, int64_t j) {
+  return (uint64_t(ordered_bits(distance)) << 32) | uint64_t(uint32_t(j));
 }
 
 // d: the row's N distances followed by +inf padding up to a multiple of kGroup.
@@ -84,9 +95,21 @@ static void select_row(const float* d, int64_t N, int64_t k, bool bounded, RowSe
       }
       std::memcpy(s.minima.data() + g * kLanes, &m, sizeof m);
     }
-    s.ranked = s.minima;
-    std::nth_element(s.ranked.begin(), s.ranked.begin() + (k - 1), s.ranked.end());
-    const float tau = s.ranked[size_t(k - 1)];
+    // τ = the k-th smallest minimum: the smallest key T with k keys ≤ T, by bisection over the
+    // 32-bit keys (32 branch-free counting passes over the minima, cheaper than a partial sort).
+    s.keys.resize(size_t(blocks));
+    for (int64_t b = 0; b < blocks; ++b) s.keys[size_t(b)] = ordered_bits(s.minima[size_t(b)]);
+    uint64_t lo = 0, hi = 0xffffffffu;
+    while (lo < hi) {
+      const uint32_t mid = uint32_t((lo + hi) / 2);
+      int64_t at_most = 0;
+      for (int64_t b = 0; b < blocks; ++b) at_most += s.keys[size_t(b)] <= mid;
+      if (at_most >= k)
+        hi = mid;
+      else
+        lo = uint64_t(mid) + 1;
+    }
+    const float tau = from_ordered_bits(uint32_t(lo));
     // Every point ≤ τ lies in a block whose minimum is ≤ τ: only those (about k) are read.
     s.candidates.clear();
     for (int64_t blk = 0; blk < blocks; ++blk) {
