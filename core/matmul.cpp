@@ -4,7 +4,7 @@
 //
 // Batched products run one product per batch; an operand of rank 2 is shared by all batches and
 // its gradient sums the batches in order. Every product is cut into equal tiles of C of at most
-// 64 x 256, fixed by the shape, one thread per tile, so the floating-point result does not depend
+// 128 x 256, fixed by the shape, one thread per tile, so the floating-point result does not depend
 // on the thread count.
 #include <Eigen/Core>
 
@@ -21,14 +21,14 @@ using Stride = Eigen::OuterStride<>;
 using ConstMap = Eigen::Map<const RowMatrix, 0, Stride>;
 using Map = Eigen::Map<RowMatrix, 0, Stride>;
 
-static constexpr int64_t kTileRows = 64, kTileCols = 256;
+static constexpr int64_t kTileRows = 128, kTileCols = 256;
 
 void Gemm::run(const float* A, const float* B, float* C) const {
   if (M <= 0 || N <= 0) return;
   const int64_t ra = trans_a ? K : M, ca = trans_a ? M : K, rb = trans_b ? N : K, cb = trans_b ? K : N;
   const int64_t la = lda ? lda : ca, lb = ldb ? ldb : cb, lc = ldc ? ldc : N;
   const int64_t tm = (M + kTileRows - 1) / kTileRows, tn = (N + kTileCols - 1) / kTileCols;
-  // Equal tiles for the shape (513 rows: 9 of 57, not 8 of 64 and one of 1), so that the threads
+  // Equal tiles for the shape (513 rows: 5 of 103, not 4 of 128 and one of 1), so that the threads
   // get equal work; widths a multiple of 16 floats. Set by (M, N) alone, never the thread count.
   const int64_t th = (M + tm - 1) / tm, tw = std::min(kTileCols, ((N + tn - 1) / tn + 15) / 16 * 16);
   const int64_t tiles = tm * tn, jobs = sum_batches ? tiles : tiles * batches;
