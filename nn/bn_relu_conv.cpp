@@ -80,14 +80,11 @@ Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
     parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
       for (int64_t c = c0; c < c1; ++c) {
         const double mean = t.mean[size_t(c)], rstd = t.rstd[size_t(c)];
-        for (int64_t b = 0; b < B; ++b)
-          for (int64_t l = 0; l < L; ++l) {
-            const int64_t i = (b * C + c) * L + l;
-            if (!(a[size_t(i)] > 0.0f)) dz[size_t(i)] = 0.0f;
-          }
         const std::array<double, 2> s = lane_sums<2>(B, L, [&](int64_t b, int64_t l) {
-          const int64_t i = (b * C + c) * L + l;
-          return std::array<double, 2>{double(dz[size_t(i)]), double(dz[size_t(i)]) * ((X[i] - mean) * rstd)};
+          const size_t i = size_t((b * C + c) * L + l);
+          const float d = a[i] > 0.0f ? dz[i] : 0.0f;  // ReLU's gradient, written back for gx below
+          dz[i] = d;
+          return std::array<double, 2>{double(d), double(d) * ((X[i] - mean) * rstd)};
         });
         sums[size_t(c)] = s[0];
         sums[size_t(C + c)] = s[1];
