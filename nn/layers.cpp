@@ -41,21 +41,14 @@ static Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) 
   const int64_t B = x.size(0), In = weight.size(1), Out = weight.size(0);
   Tensor y = empty_like_shape({B, Out});
   Gemm{.trans_b = true, .M = B, .N = Out, .K = In, .accumulate = false}.run(x.data(), weight.data(), y.data());
-  if (bias.defined())
-    for (int64_t b = 0; b < B; ++b)
-      for (int64_t o = 0; o < Out; ++o) y.data()[b * Out + o] += bias.data()[o];
+  if (bias.defined()) add_channel_bias(y.data(), bias.data(), B, Out, 1);  // y as (B, Out, 1)
   std::vector<Tensor> inputs{x, weight};
   if (bias.defined()) inputs.push_back(bias);
   record(y, "linear", inputs, [x, weight, bias, B, In, Out](TensorImpl& out) {
     const float* g = out.grad.data();
     if (float* gx = grad_or_null(x)) Gemm{.M = B, .N = In, .K = Out}.run(g, weight.data(), gx);
     if (float* gw = grad_or_null(weight)) Gemm{.trans_a = true, .M = Out, .N = In, .K = B}.run(g, x.data(), gw);
-    if (float* gb = bias.defined() ? grad_or_null(bias) : nullptr)
-      for (int64_t o = 0; o < Out; ++o) {
-        double s = 0.0;
-        for (int64_t b = 0; b < B; ++b) s += g[b * Out + o];
-        gb[o] += float(s);
-      }
+    if (float* gb = bias.defined() ? grad_or_null(bias) : nullptr) add_channel_sums(g, gb, B, Out, 1);
   });
   return y;
 }
