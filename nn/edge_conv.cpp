@@ -207,7 +207,8 @@ Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, flo
   QLOSS_CHECK(conv.in_channels == D && !conv.bias.defined() && bn.channels == C, "conv_bn_lrelu_max: a conv ",
               conv.weight.shape().str(), " and BN of ", bn.channels, " channels do not fit input ", x.shape().str());
   QLOSS_CHECK(N >= 1, "conv_bn_lrelu_max: no points");
-  // y (B N, C) = x Wᵀ, kept for the backward.
+  // y (B N, C) = x Wᵀ, for the statistics and the max; only its values at the argmax outlive the
+  // forward.
   std::vector<float> y(size_t(rows * C));
   Gemm{.trans_b = true, .M = rows, .N = C, .K = D, .accumulate = false}.run(x.data(), conv.weight.data(), y.data());
   const float* Y = y.data();
@@ -285,29 +286,49 @@ Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, flo
              alpha[cc] = float(-bg.k[cc] * bg.mg[cc]);
              betac[cc] = float(-bg.k[cc] * bg.mgx[cc] * t.rstd[cc]);
            }
-           const std::vector<double> xsum = channel_sums(rows, D, [&](int64_t r, double* acc) {
-             for (int64_t d = 0; d < D; ++d) acc[d] += X[r * D + d];
-           });
-           std::vector<float> xbar(static_cast<size_t>(D)), xsumf(static_cast<size_t>(D)), xc(size_t(dense ? rows * D : 0));
-           for (int64_t d = 0; d < D; ++d)
-             xbar[size_t(d)] = float(xsum[size_t(d)] / double(rows)), xsumf[size_t(d)] = float(xsum[size_t(d)]);
-           if (dense) parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-             for (int64_t r = r0; r < r1; ++r)
-               for (int64_t d = 0; d < D; ++d) xc[size_t(r * D + d)] = X[r * D + d] - xbar[size_t(d)];
-           });
-           if (gw) {
-             std::vector<float> S(size_t(D * D)), WS(size_t(C * D), 0.0f);
-             if (dense) {
+           // The dense terms (training only): x̄, the centred input and the D x D products.
+           std::vector<float> xsumf, xc, WS, M, constant;
+           if (dense) {
+             const std::vector<double> xsum = channel_sums(rows, D, [&](int64_t r, double* acc) {
+               for (int64_t d = 0; d < D; ++d) acc[d] += X[r * D + d];
+             });
+             std::vector<float> xbar(static_cast<size_t>(D));
+             xsumf.resize(size_t(D));
+             for (int64_t d = 0; d < D; ++d)
+               xbar[size_t(d)] = float(xsum[size_t(d)] / double(rows)), xsumf[size_t(d)] = float(xsum[size_t(d)]);
+             xc.resize(size_t(rows * D));
+             parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+               for (int64_t r = r0; r < r1; ++r)
+                 for (int64_t d = 0; d < D; ++d) xc[size_t(r * D + d)] = X[r * D + d] - xbar[size_t(d)];
+             });
+             if (gw) {  // WS = W S
+               std::vector<float> S(size_t(D * D));
+               WS.resize(size_t(C * D));
                Gemm{.trans_a = true, .M = D, .N = D, .K = rows, .accumulate = false}.run(xc.data(), xc.data(),
                                                                                            S.data());
                Gemm{.M = C, .N = D, .K = D, .accumulate = false}.run(W, S.data(), WS.data());
              }
+             if (gx) {  // M = Wᵀ diag(β) W, constant = αᵀ W
+               std::vector<float> WB(size_t(C * D));
+               M.resize(size_t(D * D));
+               constant.assign(size_t(D), 0.0f);
+               for (int64_t c = 0; c < C; ++c)
+                 for (int64_t d = 0; d < D; ++d) {
+                   WB[size_t(c * D + d)] = betac[size_t(c)] * W[c * D + d];
+                   constant[size_t(d)] += alpha[size_t(c)] * W[c * D + d];
+                 }
+               Gemm{.trans_a = true, .M = D, .N = D, .K = C, .accumulate = false}.run(W, WB.data(), M.data());
+             }
+           }
+           if (gw)
              parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
                for (int64_t c = c0; c < c1; ++c) {
                  float* row = gw + c * D;
-                 const float* ws = WS.data() + c * D;
-                 const float bc = betac[size_t(c)], ac = alpha[size_t(c)];
-                 for (int64_t d = 0; d < D; ++d) row[d] += bc * ws[d] + ac * xsumf[size_t(d)];
+                 if (dense) {
+                   const float* ws = WS.data() + c * D;
+                   const float bc = betac[size_t(c)], ac = alpha[size_t(c)];
+                   for (int64_t d = 0; d < D; ++d) row[d] += bc * ws[d] + ac * xsumf[size_t(d)];
+                 }
                  for (int64_t b = 0; b < B; ++b) {
                    const float kv = kd[size_t(b * C + c)];
                    const float* xr = X + (b * N + A[b * C + c]) * D;
@@ -315,24 +336,16 @@ Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, flo
                  }
                }
              });
-           }
            if (gx) {
-             std::vector<float> WB(size_t(C * D)), M(size_t(D * D)), constant(size_t(D), 0.0f);
-             for (int64_t c = 0; c < C; ++c)
-               for (int64_t d = 0; d < D; ++d) {
-                 WB[size_t(c * D + d)] = betac[size_t(c)] * W[c * D + d];
-                 constant[size_t(d)] += alpha[size_t(c)] * W[c * D + d];
-               }
              if (dense) {
-               Gemm{.trans_a = true, .M = D, .N = D, .K = C, .accumulate = false}.run(W, WB.data(), M.data());
                Gemm{.M = rows, .N = D, .K = D}.run(xc.data(), M.data(), gx);
+               parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+                 for (int64_t r = r0; r < r1; ++r)
+                   for (int64_t d = 0; d < D; ++d) gx[r * D + d] += constant[size_t(d)];
+               });
              }
-             // The constant for every row, then the sparse part; one task per shape, channels in
-             // order (several channels may share an argmax row).
-             parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-               for (int64_t r = r0; r < r1; ++r)
-                 for (int64_t d = 0; d < D; ++d) gx[r * D + d] += constant[size_t(d)];
-             });
+             // The sparse part: one task per shape, channels in order (several channels may share
+             // an argmax row).
              parallel_for(B, 1, [&](int64_t b0, int64_t b1) {
                for (int64_t b = b0; b < b1; ++b)
                  for (int64_t c = 0; c < C; ++c) {
