@@ -35,7 +35,7 @@ std::vector<double> channel_sums(int64_t rows, int64_t width, Body&& body) {
 // sums (lane l mod kSumLanes) added in one fixed order: the same bits at any thread count, and the
 // adds are independent (a single running sum waits ~4 cycles per element). Several sums at once:
 // f returns a std::array<double, S> of its terms.
-inline constexpr int64_t kSumLanes = 8;
+inline constexpr int64_t kSumLanes = 8;  // the pairwise combine in lane_sums is written for 8
 
 template <size_t S, class F>
 std::array<double, S> lane_sums(int64_t rows, int64_t n, F&& f) {
@@ -52,6 +52,7 @@ std::array<double, S> lane_sums(int64_t rows, int64_t n, F&& f) {
       for (size_t s = 0; s < S; ++s) acc[s][size_t(l % kSumLanes)] += v[s];
     }
   }
+  static_assert(kSumLanes == 8, "lane_sums combines exactly 8 lanes");
   std::array<double, S> total{};
   for (size_t s = 0; s < S; ++s) {
     const std::array<double, kSumLanes>& a = acc[s];

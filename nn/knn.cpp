@@ -27,8 +27,8 @@ static constexpr int64_t kRows = 64;
 //     only ~1 % of the row is ≤ τ.
 //  2. The points with distance ≤ τ (all in the blocks with minimum ≤ τ), sorted by (distance,
 //     index); the first k.
-// A row with a NaN, or with fewer than k candidates, takes the plain one-pass insertion (insert_select),
-// the reference this must equal (tests/nn/test_knn.cpp).
+// A row with a NaN, or with fewer than k candidates, takes the plain one-pass insertion
+// (insert_select), the reference this must equal (tests/nn/test_model.cpp, "knn ...").
 static constexpr int64_t kLanes = 16, kDepth = 32, kGroup = kLanes * kDepth;
 // 16 floats as one value (GCC/Clang vector extension; one AVX-512 register, or several narrower
 // ones elsewhere): the vertical minima, which GCC 12 does not vectorise from a plain loop.
@@ -168,7 +168,8 @@ Indices knn(const Tensor& feat, int64_t k, KnnSelect select) {
           row[size_t(j)] = si - 2.0f * dot[j] + sqb[j];
           nan |= uint32_t(row[size_t(j)] != row[size_t(j)]);
         }
-        select_row(row.data(), N, k, nan == 0 && select == KnnSelect::kBounded, selection, out.data.data() + ((b * N) + i0 + r) * k);
+        select_row(row.data(), N, k, nan == 0 && select == KnnSelect::kBounded, selection,
+                   out.data.data() + ((b * N) + i0 + r) * k);
       }
     }
   });
