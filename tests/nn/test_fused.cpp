@@ -49,6 +49,20 @@ static std::vector<float> normal_values(int64_t n, Rng& rng) {
 
 static Tensor as_tensor(const std::vector<float>& v, const Shape& s) { return Tensor::from(s, v); }
 
+static Tensor grad_of(const Tensor& t) { return Tensor::from(t.shape(), t.grad()); }
+
+// After the same backward through the fused op (layer a, input xa) and its composition (b, xb):
+// the same input, conv and BN gradients and the same running statistics.
+static void check_same_gradients(const Tensor& xa, const Tensor& xb, const Layer& a, const Layer& b) {
+  check_close(grad_of(xa), grad_of(xb), "input gradient", 1e-4, 1e-5);
+  check_close(grad_of(a.conv.weight), grad_of(b.conv.weight), "conv weight gradient", 1e-4, 1e-5);
+  check_close(grad_of(a.bn.weight), grad_of(b.bn.weight), "BN weight gradient", 1e-4, 1e-5);
+  check_close(grad_of(a.bn.bias), grad_of(b.bn.bias), "BN bias gradient", 1e-4, 1e-5);
+  check_close(a.bn.running_mean, b.bn.running_mean, "running mean", 1e-6, 1e-7);
+  check_close(a.bn.running_var, b.bn.running_var, "running var", 1e-6, 1e-7);
+  CHECK(a.bn.num_batches_tracked == b.bn.num_batches_tracked);
+}
+
 // The head composed: (B, N, D) -> transpose -> Conv2d -> BN -> LeakyReLU -> max over points.
 static Tensor head_composed(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope) {
   const int64_t B = x.size(0), N = x.size(1), D = x.size(2);
@@ -75,14 +89,7 @@ TEST_CASE("edge_conv: the fused layer equals its composition (train and eval, ou
       check_close(fused, composed, "output", 1e-5, 1e-5);
       fused.backward(as_tensor(R, fused.shape()));
       composed.backward(as_tensor(R, composed.shape()));
-      auto grad = [](const Tensor& t) { return Tensor::from(t.shape(), t.grad()); };
-      check_close(grad(f1), grad(f2), "feature gradient", 1e-4, 1e-5);
-      check_close(grad(a.conv.weight), grad(b.conv.weight), "conv weight gradient", 1e-4, 1e-5);
-      check_close(grad(a.bn.weight), grad(b.bn.weight), "BN weight gradient", 1e-4, 1e-5);
-      check_close(grad(a.bn.bias), grad(b.bn.bias), "BN bias gradient", 1e-4, 1e-5);
-      check_close(a.bn.running_mean, b.bn.running_mean, "running mean", 1e-6, 1e-7);
-      check_close(a.bn.running_var, b.bn.running_var, "running var", 1e-6, 1e-7);
-      CHECK(a.bn.num_batches_tracked == b.bn.num_batches_tracked);
+      check_same_gradients(f1, f2, a, b);
     }
 }
 
@@ -101,13 +108,7 @@ TEST_CASE("conv_bn_lrelu_max: the fused head equals its composition (train and e
     check_close(fused, composed, "output", 1e-5, 1e-5);
     fused.backward(as_tensor(R, fused.shape()));
     composed.backward(as_tensor(R, composed.shape()));
-    auto grad = [](const Tensor& t) { return Tensor::from(t.shape(), t.grad()); };
-    check_close(grad(x1), grad(x2), "input gradient", 1e-4, 1e-5);
-    check_close(grad(a.conv.weight), grad(b.conv.weight), "conv weight gradient", 1e-4, 1e-5);
-    check_close(grad(a.bn.weight), grad(b.bn.weight), "BN weight gradient", 1e-4, 1e-5);
-    check_close(grad(a.bn.bias), grad(b.bn.bias), "BN bias gradient", 1e-4, 1e-5);
-    check_close(a.bn.running_mean, b.bn.running_mean, "running mean", 1e-6, 1e-7);
-    check_close(a.bn.running_var, b.bn.running_var, "running var", 1e-6, 1e-7);
+    check_same_gradients(x1, x2, a, b);
   }
 }
 
@@ -149,18 +150,17 @@ TEST_CASE("patch_input: the factored first decoder layer equals conv on [uv; z],
   Tensor uv1 = as_tensor(uvv, {1, 2, B * M}).set_requires_grad(true), uv2 = as_tensor(uvv, {1, 2, B * M}).set_requires_grad(true);
   Tensor z1 = as_tensor(zv, {B, L}).set_requires_grad(true), z2 = as_tensor(zv, {B, L}).set_requires_grad(true);
   Tensor fused = patch_input(uv1, z1, conv);
-  auto grad = [](const Tensor& t) { return Tensor::from(t.shape(), t.grad()); };
   fused.backward(as_tensor(R, fused.shape()));
-  const Tensor gw = grad(conv.weight), gb = grad(conv.bias);
+  const Tensor gw = grad_of(conv.weight), gb = grad_of(conv.bias);
   conv.weight.zero_grad();
   conv.bias.zero_grad();
   Tensor composed = patch_input_composed(uv2, z2, conv);
   composed.backward(as_tensor(R, composed.shape()));
   check_close(fused, composed, "output", 1e-5, 1e-6);
-  check_close(grad(uv1), grad(uv2), "uv gradient", 1e-4, 1e-6);
-  check_close(grad(z1), grad(z2), "latent gradient", 1e-4, 1e-6);
-  check_close(gw, grad(conv.weight), "weight gradient", 1e-4, 1e-6);
-  check_close(gb, grad(conv.bias), "bias gradient", 1e-4, 1e-6);
+  check_close(grad_of(uv1), grad_of(uv2), "uv gradient", 1e-4, 1e-6);
+  check_close(grad_of(z1), grad_of(z2), "latent gradient", 1e-4, 1e-6);
+  check_close(gw, grad_of(conv.weight), "weight gradient", 1e-4, 1e-6);
+  check_close(gb, grad_of(conv.bias), "bias gradient", 1e-4, 1e-6);
   conv.weight.zero_grad();
   conv.bias.zero_grad();
   gradcheck([&](const std::vector<Tensor>& in) { return patch_input(in[0], in[1], conv); },
@@ -188,20 +188,19 @@ TEST_CASE("bn_relu_conv: the fused decoder layer equals conv(relu(bn(x))) (train
     bn2.running_var.values() = bn1.running_var.values();
     bn1.train(training);
     bn2.train(training);
-    auto grad = [](const Tensor& t) { return Tensor::from(t.shape(), t.grad()); };
     Tensor fused = bn_relu_conv(x1, bn1, conv);
     fused.backward(as_tensor(R, fused.shape()));
-    const Tensor gw = grad(conv.weight), gb = grad(conv.bias);
+    const Tensor gw = grad_of(conv.weight), gb = grad_of(conv.bias);
     conv.weight.zero_grad();
     conv.bias.zero_grad();
     Tensor composed = conv.forward(relu(bn2.forward(x2)));
     composed.backward(as_tensor(R, composed.shape()));
     check_close(fused, composed, "output", 1e-5, 1e-6);
-    check_close(grad(x1), grad(x2), "input gradient", 1e-4, 1e-6);
-    check_close(gw, grad(conv.weight), "conv weight gradient", 1e-4, 1e-6);
-    check_close(gb, grad(conv.bias), "conv bias gradient", 1e-4, 1e-6);
-    check_close(grad(bn1.weight), grad(bn2.weight), "BN weight gradient", 1e-4, 1e-6);
-    check_close(grad(bn1.bias), grad(bn2.bias), "BN bias gradient", 1e-4, 1e-6);
+    check_close(grad_of(x1), grad_of(x2), "input gradient", 1e-4, 1e-6);
+    check_close(gw, grad_of(conv.weight), "conv weight gradient", 1e-4, 1e-6);
+    check_close(gb, grad_of(conv.bias), "conv bias gradient", 1e-4, 1e-6);
+    check_close(grad_of(bn1.weight), grad_of(bn2.weight), "BN weight gradient", 1e-4, 1e-6);
+    check_close(grad_of(bn1.bias), grad_of(bn2.bias), "BN bias gradient", 1e-4, 1e-6);
     check_close(bn1.running_mean, bn2.running_mean, "running mean", 1e-6, 1e-7);
     check_close(bn1.running_var, bn2.running_var, "running var", 1e-6, 1e-7);
     conv.weight.zero_grad();
