@@ -13,5 +13,6 @@ add_library(qloss_nn STATIC
   dgcnn.cpp
   atlasnet.cpp
   autoencoder.cpp
+  update_bn.cpp
 )
 target_link_libraries(qloss_nn PUBLIC qloss_core)

@@ -1,6 +1,9 @@
 // autoencoder.cpp: presets and the encoder / decoder wiring.
 #include "nn/autoencoder.h"
 
+#include <utility>
+#include <vector>
+
 #include "core/error.h"
 #include "core/ops.h"
 #include "core/profile.h"
@@ -36,6 +39,8 @@ static const ModelConfig& checked(const ModelConfig& c) {
   QLOSS_CHECK(c.patches >= 1 && c.points % c.patches == 0, "model: ", c.points, " output points are not a multiple of ",
               c.patches, " patches");
   QLOSS_CHECK(c.k >= 1, "model: k must be >= 1");
+  QLOSS_CHECK(c.encoder_points == 0 || c.encoder_points > c.k, "model: encoder_points (", c.encoder_points,
+              ") must exceed k (", c.k, ")");
   return c;
 }
 
@@ -45,8 +50,35 @@ AutoEncoder::AutoEncoder(const ModelConfig& c)
   register_module("decoder", decoder);
 }
 
-Tensor AutoEncoder::forward(const Tensor& x, Rng* uv_rng) { return decoder.forward(encode(x), uv_rng); }
+Tensor AutoEncoder::forward(const Tensor& x, Rng* uv_rng) {
+  return decoder.forward(encoder.forward(encoder_input(x, uv_rng)), uv_rng);
+}
 
-Tensor AutoEncoder::encode(const Tensor& x) { return encoder.forward(x); }
+Tensor AutoEncoder::encode(const Tensor& x) { return encoder.forward(encoder_input(x, nullptr)); }
+
+// Streams of encoder_input's subsets, apart from any other split of the uv generator.
+static constexpr uint64_t kEncoderStreams = 0x656e636f64657200;  // "encoder\0"
+
+Tensor AutoEncoder::encoder_input(const Tensor& x, const Rng* rng) const {
+  QLOSS_CHECK(x.rank() == 3 && x.size(2) == 3, "model input must be (B, N, 3)");
+  const int64_t B = x.size(0), N = x.size(1), M = config.encoder_points;
+  if (M <= 0 || M >= N) return x;
+  Tensor out = Tensor::zeros({B, M, 3});
+  std::vector<int64_t> pick(static_cast<size_t>(N));
+  for (int64_t b = 0; b < B; ++b) {
+    if (rng) {  // the first M of a Fisher-Yates shuffle of 0..N-1
+      Rng r = rng->split(kEncoderStreams + uint64_t(b));
+      for (int64_t i = 0; i < N; ++i) pick[size_t(i)] = i;
+      for (int64_t i = 0; i < M; ++i) std::swap(pick[size_t(i)], pick[size_t(i + r.below(uint32_t(N - i)))]);
+    } else {
+      for (int64_t i = 0; i < M; ++i) pick[size_t(i)] = i * N / M;
+    }
+    const float* src = x.data() + b * N * 3;
+    float* dst = out.data() + b * M * 3;
+    for (int64_t i = 0; i < M; ++i)
+      for (int d = 0; d < 3; ++d) dst[i * 3 + d] = src[pick[size_t(i)] * 3 + d];
+  }
+  return out;
+}
 
 }  // namespace qloss

@@ -20,6 +20,11 @@ struct ModelConfig {
   int64_t k = 20;
   std::array<int64_t, 4> edge_widths{64, 64, 64, 128};
   int64_t embedding = 1024, latent = 1024, patches = 25, points = 2500;
+  // The encoder sees this many of each shape's N input points (0: all of them): in training a
+  // fresh random subset per shape and step, in eval a fixed, evenly strided one (encoder_input).
+  // The losses still compare the reconstruction with all N points. Not the paper's (it feeds all
+  // 2500); the kNN graph costs N^2, so fewer points train faster.
+  int64_t encoder_points = 0;
 };
 
 // "paper": the paper's model, 44,327,618 parameters (k 20, widths 64-64-64-128, embedding 1024,
@@ -45,6 +50,10 @@ class AutoEncoder : public Module {
   // The latent alone, (B, N, 3) -> (B, latent): the encoder's output after Linear, BN and ReLU,
   // exactly what forward hands the decoder (in eval mode: the embedding of each shape).
   Tensor encode(const Tensor& x);
+  // What the encoder sees of x (B, N, 3): x itself when config.encoder_points is 0 or >= N, else
+  // (B, M, 3) with M = encoder_points: with rng, each shape's M points drawn without replacement
+  // from a split of rng per shape (rng itself does not advance); without, points floor(i N / M), i < M.
+  Tensor encoder_input(const Tensor& x, const Rng* rng) const;
 
   ModelConfig config;
   Encoder encoder;

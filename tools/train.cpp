@@ -41,8 +41,16 @@ static const char* kTrainHelp =
     "  --normals W         vertex normals of the normal loss: area (area-weighted; default) or uniform\n"
     "                      (mean of the unit face normals: the paper code's)\n"
     "  --init I            paper (N(0, 0.02) convolutions; default) or pytorch\n"
+    "  --bn-stats S        BatchNorm running statistics for test evaluation and checkpoints: ema (PyTorch's\n"
+    "                      moving average, momentum 0.1; default) or recompute (recomputed for each epoch's\n"
+    "                      final weights over up to 64 train shapes, as torch.optim.swa_utils.update_bn;\n"
+    "                      the trained weights are the same, eval outputs no longer lag them)\n"
     "  --k K, --latent L, --patches P, --points N   override the preset's kNN size, latent size,\n"
     "                      AtlasNet patches and output points\n"
+    "  --embedding E       override the preset's width of the encoder's last conv (before the max over points)\n"
+    "  --encoder-points M  the encoder sees M of each shape's points (default: all): a fresh random subset\n"
+    "                      per shape and step in training, a fixed evenly strided one in eval; the losses\n"
+    "                      still use every point. Fewer points train faster (the kNN costs N^2)\n"
     "  --seed S            every random draw follows from it (default 1)\n"
     "  --threads T         OpenMP threads (default: all cores); results do not depend on it\n"
     "  --out RUN_DIR       where to write (default runs/train); must not hold a run already\n"
@@ -85,6 +93,8 @@ static TrainConfig config_from_flags(Args& a) {
   c.model.latent = a.integer("latent", c.model.latent, 2, 1 << 16);
   c.model.patches = a.integer("patches", c.model.patches, 1, 10000);
   c.model.points = a.integer("points", c.model.points, 1, 1 << 22);
+  c.model.embedding = a.integer("embedding", c.model.embedding, 1, 1 << 16);
+  c.model.encoder_points = a.integer("encoder-points", 0, 1, 1 << 22);
   if (c.model.points % c.model.patches)
     throw UsageError("--points (" + std::to_string(c.model.points) + ") must be a multiple of --patches (" +
                      std::to_string(c.model.patches) + ")");
@@ -111,6 +121,8 @@ static TrainConfig config_from_flags(Args& a) {
   c.normals = normals == "uniform" ? NormalWeighting::Uniform : NormalWeighting::Area;
   c.init = a.text("init", "paper");
   if (c.init != "paper" && c.init != "pytorch") throw UsageError("--init must be paper or pytorch");
+  c.bn_stats = a.text("bn-stats", "ema");
+  if (c.bn_stats != "ema" && c.bn_stats != "recompute") throw UsageError("--bn-stats must be ema or recompute");
   c.seed = a.integer("seed", 1, 0, std::numeric_limits<int64_t>::max());
   c.out = a.text("out", "runs/train");
   return c;

@@ -21,6 +21,7 @@ std::string config_to_json(const TrainConfig& c) {
   m.set("latent", Json::integer(c.model.latent));
   m.set("patches", Json::integer(c.model.patches));
   m.set("points", Json::integer(c.model.points));
+  if (c.model.encoder_points > 0) m.set("encoder_points", Json::integer(c.model.encoder_points));  // absent: all
   Json j = Json::object();
   j.set("qloss_version", Json::string(QLOSS_VERSION));
   j.set("data", Json::string(c.data));
@@ -35,6 +36,7 @@ std::string config_to_json(const TrainConfig& c) {
   j.set("l1_reduction", Json::string(c.l1_reduction == Reduction::Mean ? "mean" : "same"));
   j.set("normals", Json::string(c.normals == NormalWeighting::Uniform ? "uniform" : "area"));
   j.set("init", Json::string(c.init));
+  if (c.bn_stats != "ema") j.set("bn_stats", Json::string(c.bn_stats));  // absent: ema
   j.set("epochs", Json::integer(c.epochs));
   j.set("batch", Json::integer(c.batch));
   j.set("lr", Json::number(c.lr));
@@ -96,6 +98,7 @@ TrainConfig config_from_json(const std::string& text, const std::string& path) {
     c.model.points = integer_in(m, "points", 1, 1 << 22);
     QLOSS_CHECK(c.model.points % c.model.patches == 0, "model.points (", c.model.points,
                 ") must be a multiple of model.patches (", c.model.patches, ")");
+    if (m.find("encoder_points")) c.model.encoder_points = integer_in(m, "encoder_points", 1, 1 << 22);
     c.data = j.at("data").as_string();
     if (j.find("more_data"))
       for (const Json& d : j.at("more_data").as_array()) c.more_data.push_back(d.as_string());
@@ -109,6 +112,7 @@ TrainConfig config_from_json(const std::string& text, const std::string& path) {
     if (j.find("normals"))
       c.normals = choice(j, "normals", {"area", "uniform"}) == "uniform" ? NormalWeighting::Uniform : NormalWeighting::Area;
     c.init = choice(j, "init", {"paper", "pytorch"});
+    if (j.find("bn_stats")) c.bn_stats = choice(j, "bn_stats", {"ema", "recompute"});
     c.epochs = integer_in(j, "epochs", 0, 1000000);
     c.batch = integer_in(j, "batch", 2, 100000);
     c.lr = real_in(j, "lr", 1e-12, 10.0);

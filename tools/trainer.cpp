@@ -17,6 +17,7 @@
 #include "nn/adam.h"
 #include "nn/checkpoint.h"
 #include "nn/init.h"
+#include "nn/update_bn.h"
 #include "tools/augment.h"
 #include "tools/batch.h"
 #include "tools/cli.h"
@@ -127,6 +128,25 @@ static LossSums evaluate(AutoEncoder& model, const Data& d, const TrainConfig& c
   }
   model.train();
   return sums;
+}
+
+// --bn-stats recompute: BatchNorm's running statistics for the current weights (nn/update_bn.h),
+// from up to 64 train shapes spread evenly over the split, as is (no augmentation), in batches of
+// about the training batch size (shapes / batch of them, rounded down, equal but for the last), with eval's inputs: the decoder's
+// regular uv grid and the encoder's fixed point subset.
+static void recompute_bn(AutoEncoder& model, const Data& d, const TrainConfig& c) {
+  const int64_t n = int64_t(d.train.size()), shapes = std::min<int64_t>(n, 64);
+  if (shapes < 2) return;
+  std::vector<size_t> pick;
+  for (int64_t i = 0; i < shapes; ++i) pick.push_back(size_t(i * n / shapes));
+  const int64_t batches = std::max<int64_t>(1, shapes / c.batch), per = (shapes + batches - 1) / batches;
+  update_bn_statistics(model, batches, [&](int64_t t) {
+    std::vector<MeshBatchItem> items;
+    for (int64_t k = t * per; k < std::min(shapes, (t + 1) * per); ++k)
+      items.push_back({&d.train[pick[size_t(k)]].V, &d.train[pick[size_t(k)]].F, &d.train_topology[pick[size_t(k)]]});
+    const LossTargets targets = make_targets(items, c.normals);
+    model.forward(targets.points, nullptr);
+  });
 }
 
 static std::string csv_header(const LossWeights& w) {
@@ -300,6 +320,7 @@ int run_training(const TrainConfig& c, bool resume) {
         return 130;
       }
     }
+    if (c.bn_stats == "recompute") recompute_bn(model, d, c);
     const LossSums test = evaluate(model, d, c);
     const size_t terms = train_sums.sum.size() - 1;
     char lr[32];

@@ -40,6 +40,11 @@ struct TrainConfig {
   std::optional<Reduction> l1_reduction;            // the L1 term's, when not `reduction` (--l1-reduction)
   NormalWeighting normals = NormalWeighting::Area;  // of the normal loss's vertex normals (--normals)
   std::string init = "paper";  // paper | pytorch (nn/init.h)
+  // ema: BatchNorm's running statistics are PyTorch's moving averages (momentum 0.1). recompute:
+  // before each test evaluation and checkpoint, nn/update_bn.h recomputes them for the epoch's final
+  // weights over up to 64 train shapes (evenly spread over the train split). Training itself uses batch
+  // statistics either way, so the weights are the same; only eval-mode outputs differ.
+  std::string bn_stats = "ema";
   int64_t epochs = 100, batch = 16, lr_step = 100, seed = 1, threads = 1;
   double lr = 1e-3, lr_decay = 0.8, weight_decay = 0.0;
   bool augment = false;

@@ -14,6 +14,7 @@ if(QLOSS_STATIC)
 endif()
 
 qloss_add_test(test_train LIBS qloss_tools SOURCES test_train.cpp)
+qloss_add_test(test_train_options LIBS qloss_tools SOURCES test_train_options.cpp)
 qloss_add_test(test_render LIBS qloss_tools SOURCES test_render.cpp)
 qloss_add_test(test_evaluate LIBS qloss_tools SOURCES test_evaluate.cpp)
 

@@ -1,0 +1,176 @@
+// test_train_options.cpp: the encoder's point subset (--encoder-points) and BatchNorm statistics
+// recomputed for the current weights (--bn-stats recompute, nn/update_bn.h).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/autograd.h"
+#include "core/ops.h"
+#include "nn/adam.h"
+#include "nn/batchnorm.h"
+#include "nn/checkpoint.h"
+#include "nn/layers.h"
+#include "nn/update_bn.h"
+#include "tests/tools/tiny_dataset.h"
+#include "tools/trainer.h"
+
+namespace qloss::test {
+
+namespace fs = std::filesystem;
+
+static std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE_MESSAGE(in, path, " is missing");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+static std::string train(const TrainConfig& c) {
+  fs::remove_all(c.out);
+  fs::create_directories(c.out);
+  REQUIRE(run_training(c, false) == 0);
+  return c.out;
+}
+
+// The columns of metrics.csv whose header starts with `prefix`, row by row.
+static std::vector<std::string> columns(const std::string& csv, const std::string& prefix) {
+  std::istringstream lines(csv);
+  std::string line;
+  std::vector<size_t> keep;
+  std::vector<std::string> out;
+  for (bool header = true; std::getline(lines, line); header = false) {
+    std::vector<std::string> cells;
+    std::stringstream cs(line);
+    for (std::string cell; std::getline(cs, cell, ',');) cells.push_back(cell);
+    if (header) {
+      for (size_t i = 0; i < cells.size(); ++i)
+        if (cells[i].rfind(prefix, 0) == 0) keep.push_back(i);
+      continue;
+    }
+    std::string row;
+    for (size_t i : keep) row += cells.at(i) + ",";
+    out.push_back(row);
+  }
+  return out;
+}
+
+static ModelConfig small_model(int64_t encoder_points) {
+  ModelConfig m;
+  m.k = 3;
+  m.edge_widths = {4, 4, 4, 8};
+  m.embedding = 8;
+  m.latent = 4;
+  m.patches = 2;
+  m.points = 8;
+  m.encoder_points = encoder_points;
+  return m;
+}
+
+TEST_CASE("encoder_input: all points by default, a strided subset in eval, a random one in training") {
+  Rng data(5, 0);
+  std::vector<float> v(2 * 10 * 3);
+  for (float& x : v) x = data.uniform(-1.0f, 1.0f);
+  const Tensor x = Tensor::from({2, 10, 3}, v);
+  CHECK(AutoEncoder(small_model(0)).encoder_input(x, nullptr).impl() == x.impl());
+  CHECK(AutoEncoder(small_model(10)).encoder_input(x, nullptr).impl() == x.impl());
+
+  const AutoEncoder m(small_model(4));
+  const Tensor eval = m.encoder_input(x, nullptr);
+  REQUIRE(eval.size(1) == 4);
+  for (int64_t b = 0; b < 2; ++b)
+    for (int64_t i = 0; i < 4; ++i)
+      for (int d = 0; d < 3; ++d)  // points 0, 2, 5, 7 of 10
+        CHECK(eval.data()[(b * 4 + i) * 3 + d] == x.data()[(b * 10 + i * 10 / 4) * 3 + d]);
+
+  const Rng rng(9, 4);
+  const Tensor a = m.encoder_input(x, &rng), again = m.encoder_input(x, &rng);
+  CHECK(a.values() == again.values());  // rng does not advance
+  const Rng other(10, 4);
+  CHECK(a.values() != m.encoder_input(x, &other).values());
+  for (int64_t b = 0; b < 2; ++b) {
+    std::set<int64_t> rows;
+    for (int64_t i = 0; i < 4; ++i) {
+      int64_t found = -1;  // the input row this output row copies
+      for (int64_t j = 0; j < 10; ++j)
+        if (std::equal(x.data() + (b * 10 + j) * 3, x.data() + (b * 10 + j + 1) * 3, a.data() + (b * 4 + i) * 3))
+          found = j;
+      CHECK(found >= 0);
+      rows.insert(found);
+    }
+    CHECK(rows.size() == 4);  // without replacement
+  }
+  CHECK_THROWS_WITH(AutoEncoder(small_model(3)), doctest::Contains("encoder_points (3) must exceed k (3)"));
+}
+
+TEST_CASE("update_bn_statistics: the running statistics become the mean of the batch statistics") {
+  BatchNorm1d bn(2);
+  bn.num_batches_tracked = 17;
+  bn.eval();
+  const std::vector<std::vector<float>> batches = {{1, 10, 3, 14, 8, 9}, {-2, 0, 4, 1}};  // (B, 2) rows
+  update_bn_statistics(bn, 2, [&](int64_t t) {
+    const std::vector<float>& b = batches[size_t(t)];
+    bn.forward(Tensor::from({int64_t(b.size() / 2), 2}, b));
+  });
+  for (int c = 0; c < 2; ++c) {
+    double mean_sum = 0, var_sum = 0;
+    for (const std::vector<float>& b : batches) {
+      const size_t n = b.size() / 2;
+      double m = 0, v = 0;
+      for (size_t i = 0; i < n; ++i) m += b[2 * i + size_t(c)] / double(n);
+      for (size_t i = 0; i < n; ++i) v += std::pow(b[2 * i + size_t(c)] - m, 2) / double(n - 1);
+      mean_sum += m, var_sum += v;
+    }
+    CHECK(bn.running_mean.data()[c] == doctest::Approx(mean_sum / 2).epsilon(1e-6));
+    CHECK(bn.running_var.data()[c] == doctest::Approx(var_sum / 2).epsilon(1e-6));
+  }
+  CHECK(bn.num_batches_tracked == 17);
+  CHECK(bn.momentum == 0.1f);
+  CHECK(!bn.is_training());
+}
+
+TEST_CASE("train: --bn-stats recompute trains the same weights and changes only eval-mode results") {
+  const std::string data = tiny_dataset("bn_stats"), base = temp_dir("train_bn_stats");
+  TrainConfig c = tiny_config(data, base + "/ema", 1);
+  const std::string ema = train(c);
+  c.out = base + "/recompute";
+  c.bn_stats = "recompute";
+  const std::string recompute = train(c);
+  const std::string m0 = read_bytes(ema + "/metrics.csv"), m1 = read_bytes(recompute + "/metrics.csv");
+  CHECK(columns(m0, "train_") == columns(m1, "train_"));
+  CHECK(columns(m0, "test_") != columns(m1, "test_"));
+  AutoEncoder a(c.model), b(c.model);
+  load_checkpoint(ema + "/last.safetensors", a, nullptr);
+  load_checkpoint(recompute + "/last.safetensors", b, nullptr);
+  const auto pa = a.named_parameters(), pb = b.named_parameters();
+  for (size_t i = 0; i < pa.size(); ++i) CHECK_MESSAGE(pa[i].second.values() == pb[i].second.values(), pa[i].first);
+  CHECK(a.named_buffers()[0].second.values() != b.named_buffers()[0].second.values());
+  CHECK(config_from_json(read_bytes(recompute + "/config.json"), "config.json").bn_stats == "recompute");
+  CHECK(read_bytes(ema + "/config.json").find("\"bn_stats\"") == std::string::npos);  // ema runs' config.json as before
+  c.out = base + "/two_threads";
+  c.threads = 2;
+  CHECK(read_bytes(train(c) + "/last.safetensors") == read_bytes(recompute + "/last.safetensors"));
+}
+
+TEST_CASE("train: --encoder-points trains on subsets, is kept in config.json and is thread-count independent") {
+  const std::string data = tiny_dataset("encoder_points"), base = temp_dir("train_encoder_points");
+  TrainConfig c = tiny_config(data, base + "/all", 1);
+  const std::string all = train(c);
+  c.model.encoder_points = 10;  // of the spheres' 18 vertices
+  c.out = base + "/one";
+  const std::string one = train(c);
+  CHECK(read_bytes(all + "/metrics.csv") != read_bytes(one + "/metrics.csv"));
+  CHECK(config_from_json(read_bytes(one + "/config.json"), "config.json").model.encoder_points == 10);
+  CHECK(config_from_json(read_bytes(all + "/config.json"), "config.json").model.encoder_points == 0);
+  c.out = base + "/two";
+  c.threads = 2;
+  const std::string two = train(c);
+  CHECK(read_bytes(one + "/metrics.csv") == read_bytes(two + "/metrics.csv"));
+  CHECK(read_bytes(one + "/last.safetensors") == read_bytes(two + "/last.safetensors"));
+}
+
+}  // namespace qloss::test
