@@ -35,8 +35,8 @@
 namespace qloss {
 
 static const char* kBenchUsage =
-    "usage: qloss bench [--preset paper|lite] [--batch B] [--points N] [--threads T] [--steps S] [--warmup W]\n"
-    "                   [--mesh FILE] [--json FILE]\n"
+    "usage: qloss bench [--preset paper|lite] [--batch B] [--points N] [--encoder-points M] [--threads T]\n"
+    "                   [--steps S] [--warmup W] [--mesh FILE] [--json FILE]\n"
     "       qloss bench --chamfer [--batch B] [--points N] [--threads T] [--reps R] [--json FILE]";
 
 // The stages of a step, in order, as the StageTimer scopes name them, and what each one covers.
@@ -75,6 +75,7 @@ static const char* kBenchHelp =
     "  --preset P      paper (default) or lite (see `qloss train --help`)\n"
     "  --batch B       shapes per step (default 4, at least 2 for batch norm; --chamfer: 16, at least 1)\n"
     "  --points N      input points per shape (default 2500; at least 25 and k)\n"
+    "  --encoder-points M  the encoder sees M of the N points, as `qloss train --encoder-points` (default: all)\n"
     "  --threads T     OpenMP threads (default: all cores)\n"
     "  --steps S       timed steps (default 5)\n"
     "  --warmup W      untimed steps first (default 2)\n"
@@ -188,6 +189,7 @@ static void write_step_json(const StepOptions& o, const BenchInput& in, const st
   j.set("params", Json::integer(params));
   j.set("batch", Json::integer(o.B));
   j.set("points", Json::integer(o.N));
+  j.set("encoder_points", Json::integer(o.model.encoder_points > 0 ? std::min(o.N, o.model.encoder_points) : o.N));
   j.set("output_points", Json::integer(o.model.points));
   j.set("patches", Json::integer(o.model.patches));
   j.set("k", Json::integer(o.model.k));
@@ -308,6 +310,7 @@ static int bench_command(int argc, char** argv) {
   o.threads = threads;
   o.steps = args.integer("steps", 5, 1, 10000);
   o.warmup = args.integer("warmup", 2, 0, 10000);
+  o.model.encoder_points = args.integer("encoder-points", 0, 1, 1 << 22);
   o.mesh = args.text("mesh", default_bench_mesh());
   if (o.mesh == "part") o.mesh.clear();  // the generated stand-in, as when ../shared is absent
   o.json = json;

@@ -123,7 +123,9 @@ BenchInput bench_input(const std::string& mesh_path, int64_t B, int64_t N, uint6
 }
 
 StepFlops step_flops(const ModelConfig& c, int64_t B, int64_t N) {
-  const double b = double(B), n = double(N), k = double(c.k), P = double(c.points);
+  // n: the points the encoder sees (ModelConfig::encoder_points of the N); the losses see all N.
+  const double b = double(B), k = double(c.k), P = double(c.points),
+               n = double(c.encoder_points > 0 ? std::min(N, c.encoder_points) : N);
   double edge = 0.0, fused_edge = 0.0, knn = 0.0, widths = 0.0, D = 3.0;
   for (int64_t C : c.edge_widths) {
     edge += b * n * k * 2.0 * D * double(C);
@@ -135,7 +137,7 @@ StepFlops step_flops(const ModelConfig& c, int64_t B, int64_t N) {
   const double head = b * n * widths * double(c.embedding) + b * double(c.embedding) * double(c.latent);
   const int64_t c1 = c.latent + 2, c2 = c1 / 2, c3 = c1 / 4;
   const double decoder = b * P * double(c1 * c1 + c1 * c2 + c2 * c3 + 3 * c3);
-  const double chamfer = 3.0 * b * n * P;
+  const double chamfer = 3.0 * b * double(N) * P;
   StepFlops f;
   f.naive = 6.0 * (edge + head + decoder + chamfer) + 2.0 * knn;
   const double factored_patch_input = 8.0 * b * P * double(c1) + 6.0 * double(c.patches) * b * double(c1 * c.latent);
