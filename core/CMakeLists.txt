@@ -1,14 +1,12 @@
+add_subdirectory(io)
+
 # qloss_core_base: the small utilities that every layer may use (errors, RNG, parallel loops,
-# JSON, atomic file writes, safetensors files). geometry/ links only this, never tensors.
+# stage timers) and the file formats of io/. geometry/ links only this, never tensors.
 add_library(qloss_core_base STATIC
   rng.cpp
-  json.cpp
-  atomic_file.cpp
-  folder_lock.cpp
-  safetensors.cpp
   profile.cpp
 )
-target_link_libraries(qloss_core_base PUBLIC Eigen3::Eigen qloss_openmp)
+target_link_libraries(qloss_core_base PUBLIC Eigen3::Eigen qloss_openmp qloss_io)
 
 # qloss_core: tensors and reverse-mode autodiff, one file per op family.
 add_library(qloss_core STATIC

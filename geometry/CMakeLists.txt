@@ -5,3 +5,5 @@ if(QLOSS_GEOMETRY_SOURCES)
   add_library(qloss_geometry STATIC ${QLOSS_GEOMETRY_SOURCES})
   target_link_libraries(qloss_geometry PUBLIC qloss_core_base)
 endif()
+
+add_subdirectory(parts)

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "geometry/file_bytes.h"
+#include "core/io/file_bytes.h"
 #include "geometry/mesh_builder.h"
 #include "geometry/text_cursor.h"
 

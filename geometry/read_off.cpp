@@ -4,7 +4,7 @@
 #include <climits>
 #include <vector>
 
-#include "geometry/file_bytes.h"
+#include "core/io/file_bytes.h"
 #include "geometry/mesh_builder.h"
 #include "geometry/text_cursor.h"
 

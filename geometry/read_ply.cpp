@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "geometry/byte_cursor.h"
-#include "geometry/file_bytes.h"
+#include "core/io/file_bytes.h"
 #include "geometry/mesh_builder.h"
 #include "geometry/ply_header.h"
 #include "geometry/text_cursor.h"

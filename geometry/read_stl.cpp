@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "geometry/byte_cursor.h"
-#include "geometry/file_bytes.h"
+#include "core/io/file_bytes.h"
 #include "geometry/text_cursor.h"
 #include "geometry/weld_vertices.h"
 

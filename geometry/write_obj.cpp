@@ -3,7 +3,7 @@
 
 #include <cstdio>
 
-#include "geometry/file_bytes.h"
+#include "core/io/file_bytes.h"
 
 namespace qloss {
 

@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "core/error.h"
-#include "geometry/file_bytes.h"
+#include "core/io/file_bytes.h"
 
 namespace qloss {
 namespace {

@@ -13,7 +13,7 @@
 #include <map>
 #include <string>
 
-#include "core/safetensors.h"
+#include "core/io/safetensors.h"
 #include "nn/adam.h"
 #include "nn/module.h"
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "core/safetensors.h"
+#include "core/io/safetensors.h"
 #include "core/tensor.h"
 #include "tests/test_util.h"
 

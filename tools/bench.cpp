@@ -18,9 +18,9 @@
 #include <sstream>
 #include <vector>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
-#include "core/json.h"
+#include "core/io/json.h"
 #include "core/parallel.h"
 #include "core/profile.h"
 #include "core/rng.h"
@@ -30,7 +30,7 @@
 #include "tools/cli.h"
 #include "tools/commands.h"
 #include "tools/memory.h"
-#include "tools/train_step.h"
+#include "tools/train/train_step.h"
 
 namespace qloss {
 

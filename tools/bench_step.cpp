@@ -10,11 +10,11 @@
 #include "core/ops.h"
 #include "core/rng.h"
 #include "geometry/normalize_unit_sphere.h"
-#include "geometry/parts.h"
+#include "geometry/parts/parts.h"
 #include "geometry/read_mesh.h"
 #include "geometry/refine.h"
 #include "geometry/resample_to_count.h"
-#include "tools/batch.h"
+#include "tools/train/batch.h"
 
 namespace qloss {
 

@@ -3,16 +3,16 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
-#include "tools/comparison.h"
-#include "tools/embedding.h"
-#include "tools/embedding_quality.h"
-#include "tools/png.h"
-#include "tools/trained_model.h"
+#include "tools/render/comparison.h"
+#include "tools/embedding/embedding.h"
+#include "tools/embedding/embedding_quality.h"
+#include "tools/render/png.h"
+#include "tools/train/trained_model.h"
 
 namespace qloss {
 

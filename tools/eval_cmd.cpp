@@ -11,10 +11,10 @@
 #include "geometry/write_ply.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
-#include "tools/evaluate.h"
-#include "tools/image.h"
-#include "tools/prep_pipeline.h"
-#include "tools/progress.h"
+#include "tools/train/evaluate.h"
+#include "tools/render/image.h"
+#include "tools/prep/prep_pipeline.h"
+#include "tools/train/progress.h"
 
 namespace qloss {
 

@@ -7,8 +7,8 @@
 #include "core/parallel.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
-#include "tools/experiment.h"
-#include "tools/prep_pipeline.h"
+#include "tools/experiment/experiment.h"
+#include "tools/prep/prep_pipeline.h"
 
 namespace qloss {
 

@@ -9,11 +9,11 @@
 #include "geometry/write_ply.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
-#include "tools/comparison.h"
-#include "tools/embedding.h"
-#include "tools/font.h"
-#include "tools/png.h"
-#include "tools/trained_model.h"
+#include "tools/render/comparison.h"
+#include "tools/embedding/embedding.h"
+#include "tools/render/font.h"
+#include "tools/render/png.h"
+#include "tools/train/trained_model.h"
 
 namespace qloss {
 

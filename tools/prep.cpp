@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <limits>
 
-#include "core/folder_lock.h"
+#include "core/io/folder_lock.h"
 #include "core/parallel.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
-#include "tools/prep_pipeline.h"
+#include "tools/prep/prep_pipeline.h"
 
 namespace qloss {
 

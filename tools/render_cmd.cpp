@@ -13,12 +13,12 @@
 #include "geometry/read_mesh.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
-#include "tools/comparison.h"
-#include "tools/embedding_map.h"
-#include "tools/loss_curves.h"
-#include "tools/png.h"
-#include "tools/sample.h"
-#include "tools/sharp_picture.h"
+#include "tools/render/comparison.h"
+#include "tools/embedding/embedding_map.h"
+#include "tools/render/loss_curves.h"
+#include "tools/render/png.h"
+#include "tools/train/sample.h"
+#include "tools/render/sharp_picture.h"
 
 namespace qloss {
 

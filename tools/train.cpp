@@ -4,12 +4,12 @@
 #include <optional>
 
 #include "core/error.h"
-#include "core/folder_lock.h"
+#include "core/io/folder_lock.h"
 #include "core/parallel.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
-#include "tools/sample.h"
-#include "tools/trainer.h"
+#include "tools/train/sample.h"
+#include "tools/train/trainer.h"
 
 namespace qloss {
 

@@ -16,9 +16,9 @@
 #include <memory>
 #include <sstream>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
-#include "core/folder_lock.h"
+#include "core/io/folder_lock.h"
 #include "tests/fault_env.h"
 #include "tests/test_util.h"
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "core/json.h"
+#include "core/io/json.h"
 #include "core/rng.h"
 
 using qloss::Json;

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "core/error.h"
-#include "core/json.h"
-#include "core/safetensors.h"
+#include "core/io/json.h"
+#include "core/io/safetensors.h"
 #include "tests/test_util.h"
 
 using qloss::ArrayView;

@@ -6,16 +6,16 @@
 #include <string>
 
 #include "core/error.h"
-#include "core/json.h"
-#include "core/safetensors.h"
+#include "core/io/json.h"
+#include "core/io/safetensors.h"
 #include "geometry/read_obj.h"
 #include "geometry/read_off.h"
 #include "geometry/read_ply.h"
 #include "geometry/read_stl.h"
 #include "nn/adam.h"
 #include "nn/checkpoint.h"
-#include "tools/sample.h"
-#include "tools/trainer.h"
+#include "tools/train/sample.h"
+#include "tools/train/trainer.h"
 
 namespace qloss::fuzz {
 namespace {

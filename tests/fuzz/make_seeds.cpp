@@ -14,14 +14,14 @@
 #include <string>
 #include <vector>
 
-#include "core/json.h"
-#include "core/safetensors.h"
-#include "geometry/file_bytes.h"
+#include "core/io/json.h"
+#include "core/io/safetensors.h"
+#include "core/io/file_bytes.h"
 #include "nn/adam.h"
 #include "nn/checkpoint.h"
 #include "tests/fuzz/fuzz_entries.h"
-#include "tools/sample.h"
-#include "tools/trainer.h"
+#include "tools/train/sample.h"
+#include "tools/train/trainer.h"
 
 namespace fs = std::filesystem;
 using namespace qloss;

@@ -23,14 +23,14 @@
 #include <vector>
 
 #include "core/error.h"
-#include "core/safetensors.h"
+#include "core/io/safetensors.h"
 #include "geometry/read_mesh.h"
 #include "nn/adam.h"
 #include "nn/checkpoint.h"
 #include "tests/fuzz/fuzz_entries.h"
 #include "tests/test_util.h"
-#include "tools/sample.h"
-#include "tools/trainer.h"
+#include "tools/train/sample.h"
+#include "tools/train/trainer.h"
 
 using namespace qloss;
 namespace fs = std::filesystem;

@@ -11,5 +11,5 @@ file(GLOB QLOSS_SHARP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_s
 list(REMOVE_ITEM QLOSS_GEOMETRY_TESTS ${QLOSS_SHARP_TESTS})
 qloss_add_test(test_sharp LIBS qloss_geometry SOURCES ${QLOSS_SHARP_TESTS})
 if(QLOSS_GEOMETRY_TESTS)
-  qloss_add_test(test_geometry LIBS qloss_geometry SOURCES ${QLOSS_GEOMETRY_TESTS})
+  qloss_add_test(test_geometry LIBS qloss_geometry qloss_parts SOURCES ${QLOSS_GEOMETRY_TESTS})
 endif()

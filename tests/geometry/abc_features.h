@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "geometry/file_bytes.h"
+#include "core/io/file_bytes.h"
 
 namespace qloss::test {
 

@@ -21,9 +21,9 @@
 #include "core/error.h"
 #include "geometry/connected_components.h"
 #include "geometry/normals.h"
-#include "geometry/parts.h"
-#include "geometry/parts_profile.h"
-#include "geometry/triangulate_profile.h"
+#include "geometry/parts/parts.h"
+#include "geometry/parts/parts_profile.h"
+#include "geometry/parts/triangulate_profile.h"
 
 using namespace qloss;
 

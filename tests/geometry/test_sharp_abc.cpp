@@ -31,7 +31,7 @@
 #include <utility>
 
 #include "abc_features.h"
-#include "geometry/file_bytes.h"
+#include "core/io/file_bytes.h"
 #include "geometry/read_mesh.h"
 #include "geometry/sharp_edges.h"
 #include "tests/test_util.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/json.h"
+#include "core/io/json.h"
 #include "tools/bench_step.h"
 #include "tools/commands.h"
 #include "tests/test_util.h"

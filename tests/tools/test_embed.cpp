@@ -8,16 +8,16 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "core/safetensors.h"
+#include "core/io/safetensors.h"
 #include "geometry/read_ply.h"
 #include "geometry/write_obj.h"
 #include "tests/tools/run_qloss.h"
 #include "tests/tools/tiny_dataset.h"
-#include "tools/embedding.h"
-#include "tools/embedding_map.h"
-#include "tools/embedding_quality.h"
-#include "tools/prep_pipeline.h"
-#include "tools/trained_model.h"
+#include "tools/embedding/embedding.h"
+#include "tools/embedding/embedding_map.h"
+#include "tools/embedding/embedding_quality.h"
+#include "tools/prep/prep_pipeline.h"
+#include "tools/train/trained_model.h"
 
 namespace qloss::test {
 

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <string>
 
-#include "geometry/file_bytes.h"
+#include "core/io/file_bytes.h"
 #include "geometry/sharp_edges.h"
 #include "tests/geometry/mesh_fixtures.h"
 #include "tests/test_util.h"
-#include "tools/evaluate.h"
+#include "tools/train/evaluate.h"
 
 namespace qloss::test {
 

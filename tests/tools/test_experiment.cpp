@@ -7,8 +7,8 @@
 
 #include "tests/test_util.h"
 #include "tests/tools/run_qloss.h"
-#include "tools/experiment.h"
-#include "tools/trainer.h"
+#include "tools/experiment/experiment.h"
+#include "tools/train/trainer.h"
 
 namespace qloss::test {
 

@@ -10,13 +10,13 @@
 
 #include "core/parallel.h"
 #include "geometry/normalize_unit_sphere.h"
-#include "geometry/parts.h"
+#include "geometry/parts/parts.h"
 #include "geometry/read_mesh.h"
 #include "geometry/write_obj.h"
 #include "tests/test_util.h"
-#include "tools/prep_pipeline.h"
-#include "tools/prep_split.h"
-#include "tools/sample.h"
+#include "tools/prep/prep_pipeline.h"
+#include "tools/prep/prep_split.h"
+#include "tools/train/sample.h"
 
 using namespace qloss;
 namespace fs = std::filesystem;

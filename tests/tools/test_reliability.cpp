@@ -17,12 +17,12 @@
 #include <thread>
 
 #include "core/error.h"
-#include "core/folder_lock.h"
-#include "core/safetensors.h"
+#include "core/io/folder_lock.h"
+#include "core/io/safetensors.h"
 #include "geometry/write_obj.h"
 #include "tests/tools/run_qloss.h"
 #include "tests/tools/tiny_dataset.h"
-#include "tools/sample.h"
+#include "tools/train/sample.h"
 
 namespace qloss::test {
 

@@ -11,18 +11,18 @@
 
 #include "core/error.h"
 #include "core/rng.h"
-#include "core/safetensors.h"  // crc32_update
-#include "geometry/file_bytes.h"
+#include "core/io/safetensors.h"  // crc32_update
+#include "core/io/file_bytes.h"
 #include "geometry/sharp_edges.h"
 #include "tests/geometry/mesh_fixtures.h"
 #include "tests/test_util.h"
-#include "tools/comparison.h"
-#include "tools/deflate.h"
-#include "tools/font.h"
-#include "tools/loss_curves.h"
-#include "tools/png.h"
-#include "tools/render.h"
-#include "tools/sharp_picture.h"
+#include "tools/render/comparison.h"
+#include "tools/render/deflate.h"
+#include "tools/render/font.h"
+#include "tools/render/loss_curves.h"
+#include "tools/render/png.h"
+#include "tools/render/render.h"
+#include "tools/render/sharp_picture.h"
 
 namespace qloss::test {
 

@@ -19,13 +19,13 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "core/safetensors.h"
+#include "core/io/safetensors.h"
 #include "geometry/write_obj.h"
 #include "nn/autoencoder.h"
 #include "tests/tools/run_qloss.h"
 #include "tests/tools/tiny_dataset.h"
-#include "tools/prep_pipeline.h"
-#include "tools/trainer.h"
+#include "tools/prep/prep_pipeline.h"
+#include "tools/train/trainer.h"
 
 namespace qloss::test {
 

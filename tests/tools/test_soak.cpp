@@ -15,7 +15,7 @@
 
 #include "tests/tools/tiny_dataset.h"
 #include "tools/memory.h"
-#include "tools/trainer.h"
+#include "tools/train/trainer.h"
 
 namespace qloss::test {
 

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "tests/tools/tiny_dataset.h"
-#include "tools/trainer.h"
+#include "tools/train/trainer.h"
 
 namespace qloss::test {
 

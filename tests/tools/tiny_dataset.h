@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "tests/test_util.h"
-#include "tools/sample.h"
-#include "tools/trainer.h"
+#include "tools/train/sample.h"
+#include "tools/train/trainer.h"
 
 namespace qloss::test {
 

@@ -29,10 +29,10 @@
 #include "core/error.h"
 #include "nn/batchnorm.h"
 #include "nn/checkpoint.h"
-#include "tools/batch.h"
-#include "tools/sample.h"
-#include "tools/trained_model.h"
-#include "tools/train_step.h"
+#include "tools/train/batch.h"
+#include "tools/train/sample.h"
+#include "tools/train/trained_model.h"
+#include "tools/train/train_step.h"
 
 using namespace qloss;
 

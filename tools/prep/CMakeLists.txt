@@ -1,0 +1,8 @@
+# qloss_prep: meshes (files or generated parts) to a dataset folder of prepared samples.
+add_library(qloss_prep STATIC
+  prep_split.cpp
+  prep_sources.cpp
+  prep_pipeline.cpp
+  prep_summary.cpp
+)
+target_link_libraries(qloss_prep PUBLIC qloss_train qloss_parts)

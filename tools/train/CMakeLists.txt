@@ -1,0 +1,14 @@
+# qloss_train: the training library (dataset samples, batches, augmentation, the step, the loop,
+# config.json, trained runs and their evaluation). Never includes the commands of tools/.
+add_library(qloss_train STATIC
+  progress.cpp
+  sample.cpp
+  augment.cpp
+  batch.cpp
+  train_config.cpp
+  train_step.cpp
+  trainer.cpp
+  trained_model.cpp
+  evaluate.cpp
+)
+target_link_libraries(qloss_train PUBLIC qloss_nn qloss_losses)

@@ -1,0 +1,172 @@
+// evaluate.cpp: per-shape metrics and the summary files.
+#include "tools/train/evaluate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/io/atomic_file.h"
+#include "core/error.h"
+#include "geometry/metro.h"
+#include "geometry/normals.h"
+#include "geometry/point_metrics.h"
+#include "geometry/quadrics.h"
+#include "geometry/sample_surface.h"
+#include "geometry/sharp_metrics.h"
+#include "losses/chamfer.h"
+#include "losses/quadric.h"
+
+namespace qloss {
+
+static Tensor as_tensor(const MatrixX3d& P) {
+  std::vector<float> v(size_t(P.size()));
+  for (Eigen::Index i = 0; i < P.size(); ++i) v[size_t(i)] = float(P.data()[i]);
+  return Tensor::from({1, P.rows(), 3}, std::move(v));
+}
+
+// The sharp-feature fields of m: the input's sharp edges and corners against the points.
+static void add_sharp_metrics(const Sample& s, const Reconstruction& r, const EvalOptions& options, ShapeMetrics& m) {
+  const SharpEdges sharp = sharp_edges(s.V, s.F, {.angle_deg = options.sharp_angle_deg});
+  const double diagonal = bounding_box_diagonal(s.V);
+  m.sharp_edges = sharp.E.rows();
+  m.corners = sharp.corners.size();
+  const SharpMetrics q = sharp_metrics(r.points, sharp_edge_samples(s.V, sharp, options.sharp_spacing * diagonal), diagonal);
+  m.edge_recall_1pct = q.edge_recall_1pct;
+  m.edge_recall_2pct = q.edge_recall_2pct;
+  m.edge_distance_mean = q.edge_distance_mean;
+  m.edge_distance_max = q.edge_distance_max;
+  m.corner_recall_1pct = q.corner_recall_1pct;
+  m.corner_recall_2pct = q.corner_recall_2pct;
+}
+
+ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, uint64_t seed) {
+  return evaluate_shape(s, r, EvalOptions{.seed = seed});
+}
+
+ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, const EvalOptions& options) {
+  ShapeMetrics m;
+  m.name = s.name;
+  const Tensor X = as_tensor(s.V), Y = as_tensor(r.points);
+  const ChamferResult cd = chamfer(X, Y, Reduction::Mean);
+  m.chamfer_x1e3 = 1e3 * double(cd.loss.item());
+  const MatrixX16d Q = vertex_quadrics(s.V, s.F);
+  std::vector<float> q(Q.data(), Q.data() + Q.size());
+  m.quadric = quadric_loss(matched_points(Y, cd.x_to_y), Tensor::from({1, s.V.rows(), 16}, q), Reduction::PaperSum).item();
+  Rng rng(options.seed, 5);
+  if (r.patch_F.rows() > 0) m.metro_x10 = 10.0 * metro(s.V, s.F, r.patch_V, r.patch_F, 20000, rng).hausdorff;
+  MatrixX3d samples;
+  Eigen::VectorXi face;
+  sample_surface(s.V, s.F, 2500, rng, samples, face);
+  const double diagonal = (s.V.colwise().maxCoeff() - s.V.colwise().minCoeff()).norm();
+  m.fscore = f_score(r.points, samples, 0.01 * diagonal).f;
+  const MatrixX3d fn = face_normals(s.V, s.F);
+  MatrixX3d sample_normals(samples.rows(), 3);
+  for (Eigen::Index i = 0; i < samples.rows(); ++i) sample_normals.row(i) = fn.row(face(i));
+  if (r.patch_F.rows() > 0)
+    m.normal_consistency = normal_consistency(r.points, per_vertex_normals(r.patch_V, r.patch_F), samples, sample_normals);
+  add_sharp_metrics(s, r, options, m);
+  return m;
+}
+
+static double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+
+// The values of v that are not NaN.
+static std::vector<double> defined(const std::vector<double>& v) {
+  std::vector<double> out;
+  for (double x : v)
+    if (!std::isnan(x)) out.push_back(x);
+  return out;
+}
+
+void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& out_dir, const std::string& title,
+                      const EvalOptions& options) {
+  QLOSS_CHECK(!rows.empty(), "evaluation: no shapes");
+  std::filesystem::create_directories(out_dir);
+  const std::string csv_path = out_dir + "/eval.csv", md_path = out_dir + "/eval.md";
+  std::ostringstream csv;
+  csv << "shape,chamfer_x1e3,metro_x10,fscore_1pct,normal_consistency,quadric,"
+         "edge_recall_1pct,edge_recall_2pct,edge_distance_mean,edge_distance_max,corner_recall_1pct,corner_recall_2pct,"
+         "sharp_edges,corners\n";
+  char buf[256];
+  for (const ShapeMetrics& m : rows) {
+    std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%.6g,%.6g", m.name.c_str(), m.chamfer_x1e3, m.metro_x10, m.fscore,
+                  m.normal_consistency, m.quadric);
+    csv << buf;
+    std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%lld,%lld\n", m.edge_recall_1pct, m.edge_recall_2pct,
+                  m.edge_distance_mean, m.edge_distance_max, m.corner_recall_1pct, m.corner_recall_2pct,
+                  (long long)m.sharp_edges, (long long)m.corners);
+    csv << buf;
+  }
+  write_file_atomically(csv_path, csv.str());
+  auto column = [&](double ShapeMetrics::*f) {
+    std::vector<double> v;
+    for (const ShapeMetrics& m : rows) v.push_back(m.*f);
+    return v;
+  };
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s / double(v.size());
+  };
+  const auto cd = column(&ShapeMetrics::chamfer_x1e3), metro_v = column(&ShapeMetrics::metro_x10);
+  std::ostringstream md;
+  md << "# " << title << "\n\n" << rows.size() << " shapes.\n\n"
+     << "| metric | median | max | mean |\n|---|---|---|---|\n";
+  std::snprintf(buf, sizeof buf, "| Chamfer distance x10^3 | %.4g | %.4g | %.4g |\n| Metro error x10 | %.4g | %.4g | %.4g |\n",
+                median(cd), *std::max_element(cd.begin(), cd.end()), mean(cd), median(metro_v),
+                *std::max_element(metro_v.begin(), metro_v.end()), mean(metro_v));
+  md << buf;
+  std::snprintf(buf, sizeof buf, "| F-score at 1%% of the diagonal | %.4g | | %.4g |\n| normal consistency | %.4g | | %.4g |\n",
+                median(column(&ShapeMetrics::fscore)), mean(column(&ShapeMetrics::fscore)),
+                median(column(&ShapeMetrics::normal_consistency)), mean(column(&ShapeMetrics::normal_consistency)));
+  md << buf;
+  std::snprintf(buf, sizeof buf, "| quadric loss (sum over vertices) | %.4g | | %.4g |\n", median(column(&ShapeMetrics::quadric)),
+                mean(column(&ShapeMetrics::quadric)));
+  md << buf;
+  // The sharp-feature rows: over the shapes that have the feature (NaN elsewhere).
+  auto sharp_row = [&](const char* what, double ShapeMetrics::*f, bool with_max) {
+    const std::vector<double> v = defined(column(f));
+    if (v.empty()) {
+      std::snprintf(buf, sizeof buf, "| %s (0 of %zu shapes) | n/a | | n/a |\n", what, rows.size());
+    } else if (with_max) {
+      std::snprintf(buf, sizeof buf, "| %s (%zu of %zu shapes) | %.4g | %.4g | %.4g |\n", what, v.size(), rows.size(), median(v),
+                    *std::max_element(v.begin(), v.end()), mean(v));
+    } else {
+      std::snprintf(buf, sizeof buf, "| %s (%zu of %zu shapes) | %.4g | | %.4g |\n", what, v.size(), rows.size(),
+                    median(v), mean(v));
+    }
+    md << buf;
+  };
+  sharp_row("sharp-edge recall at 1% of the diagonal", &ShapeMetrics::edge_recall_1pct, false);
+  sharp_row("sharp-edge recall at 2% of the diagonal", &ShapeMetrics::edge_recall_2pct, false);
+  sharp_row("sharp-edge distance, mean over samples", &ShapeMetrics::edge_distance_mean, true);
+  sharp_row("sharp-edge distance, max over samples", &ShapeMetrics::edge_distance_max, true);
+  sharp_row("corner recall at 1% of the diagonal", &ShapeMetrics::corner_recall_1pct, false);
+  sharp_row("corner recall at 2% of the diagonal", &ShapeMetrics::corner_recall_2pct, false);
+  md << "\nConventions: Chamfer = mean squared nearest-neighbour distance input→output plus output→input "
+        "(2500 points each), x10^3. Metro = symmetric Hausdorff distance between the input mesh and the "
+        "reconstructed AtlasNet patch meshes (20000 area-uniform samples per surface plus all vertices), x10. "
+        "F-score: reconstruction points against 2500 samples of the input surface at 1% of the input's "
+        "bounding-box diagonal. Shapes are normalised into the unit sphere. Per-shape values: eval.csv.\n";
+  char sharp_text[640];
+  std::snprintf(sharp_text, sizeof sharp_text,
+                "\nSharp features: an edge of the input mesh is sharp when its two faces meet at a dihedral angle "
+                "(between their normals) of at least %g degrees; boundary and non-manifold edges are sharp too, "
+                "zero-area faces are ignored. Corners are vertices with 3 or more sharp edges. Every sharp edge is "
+                "sampled at spacing %g of the input's bounding-box diagonal (ceil(length / spacing) segment "
+                "midpoints). ",
+                options.sharp_angle_deg, options.sharp_spacing);
+  md << sharp_text
+     << "Recall at tau: the fraction of edge samples (corners) with a reconstruction point closer than tau, "
+        "tau = 1% and 2% of the diagonal; distance: from each edge sample to the nearest reconstruction point, "
+        "in the unit sphere's units. A shape without sharp edges (corners) has no such values (nan in eval.csv); "
+        "each row says over how many shapes it is taken.\n";
+  write_file_atomically(md_path, md.str());
+}
+
+}  // namespace qloss

@@ -1,0 +1,56 @@
+// evaluate.h: the paper's metrics (Table 1) and a few more, per shape and over a split.
+//
+// For input mesh (V, F), normalised into the unit sphere, and its reconstruction (tools/trained_model.h):
+//   chamfer_x1e3  Chamfer distance × 10³: mean over input vertices of the squared distance to the
+//                 nearest output point, plus mean over output points of the squared distance to the
+//                 nearest input vertex (AtlasNet's convention, squared distances, 2500 points each)
+//   metro_x10     Metro error × 10: the symmetric Hausdorff distance between the input mesh and the
+//                 reconstructed AtlasNet patch meshes, by 20000 area-uniform samples per surface
+//                 plus all vertices (geometry/metro.h)
+//   fscore        F-score at τ = 1% of the input's bounding-box diagonal, reconstruction points
+//                 against 2500 area-uniform samples of the input surface (geometry/point_metrics.h)
+//   normal_consistency  mean |cos| between patch-mesh vertex normals and input face normals at
+//                 nearest points, both directions
+//   quadric       the quadric loss Σ_t e_t of this shape (losses/quadric.h), matched as in training
+//   edge_recall_1pct, edge_recall_2pct, edge_distance_mean, edge_distance_max,
+//   corner_recall_1pct, corner_recall_2pct
+//                 how well the reconstruction points reach the input's sharp edges and corners
+//                 (geometry/sharp_edges.h: dihedral angle >= options.sharp_angle_deg, boundary and
+//                 non-manifold edges; samples every options.sharp_spacing of the diagonal;
+//                 geometry/sharp_metrics.h: recall at 1% / 2% of the diagonal, distances in the
+//                 unit sphere's units); NaN for a shape without sharp edges / corners
+//   sharp_edges, corners  how many the input has
+// The split's summary: median and max of chamfer_x1e3 and metro_x10 (as the paper), means of all;
+// the sharp-feature rows skip NaN and say how many shapes they cover.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "tools/train/trained_model.h"
+
+namespace qloss {
+
+struct ShapeMetrics {
+  std::string name;
+  double chamfer_x1e3 = 0, metro_x10 = 0, fscore = 0, normal_consistency = 0, quadric = 0;
+  double edge_recall_1pct = 0, edge_recall_2pct = 0, edge_distance_mean = 0, edge_distance_max = 0;
+  double corner_recall_1pct = 0, corner_recall_2pct = 0;
+  int64_t sharp_edges = 0, corners = 0;
+};
+
+struct EvalOptions {
+  uint64_t seed = 0;              // the surface samples' random stream (Metro, F-score)
+  double sharp_angle_deg = 30.0;  // dihedral angle from which an edge is sharp, in (0, 180]
+  double sharp_spacing = 0.005;   // sharp-edge sample spacing, a fraction of the diagonal
+};
+
+ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, const EvalOptions& options);
+// The default options with this seed.
+ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, uint64_t seed);
+
+// eval.csv (one row per shape) and eval.md (the summary table with the conventions, which name
+// the options) in out_dir.
+void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& out_dir, const std::string& title,
+                      const EvalOptions& options = {});
+
+}  // namespace qloss

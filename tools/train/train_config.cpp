@@ -1,0 +1,128 @@
+// train_config.cpp: TrainConfig <-> config.json (every setting of a run, so --resume needs no flags).
+#include <cstdio>
+#include <initializer_list>
+#include <limits>
+
+#include "core/error.h"
+#include "core/io/json.h"
+#include "core/io/file_bytes.h"
+#include "tools/train/trainer.h"
+
+namespace qloss {
+
+std::string config_to_json(const TrainConfig& c) {
+  Json m = Json::object();
+  m.set("preset", Json::string(c.model.preset));
+  m.set("k", Json::integer(c.model.k));
+  Json widths = Json::array();
+  for (int64_t w : c.model.edge_widths) widths.push_back(Json::integer(w));
+  m.set("edge_widths", widths);
+  m.set("embedding", Json::integer(c.model.embedding));
+  m.set("latent", Json::integer(c.model.latent));
+  m.set("patches", Json::integer(c.model.patches));
+  m.set("points", Json::integer(c.model.points));
+  Json j = Json::object();
+  j.set("qloss_version", Json::string(QLOSS_VERSION));
+  j.set("data", Json::string(c.data));
+  if (!c.more_data.empty()) {
+    Json more = Json::array();
+    for (const std::string& d : c.more_data) more.push_back(Json::string(d));
+    j.set("more_data", more);
+  }
+  j.set("model", m);
+  j.set("loss", Json::string(format_loss_weights(c.weights)));
+  j.set("reduction", Json::string(c.reduction == Reduction::PaperSum ? "paper" : "mean"));
+  j.set("l1_reduction", Json::string(c.l1_reduction == Reduction::Mean ? "mean" : "same"));
+  j.set("normals", Json::string(c.normals == NormalWeighting::Uniform ? "uniform" : "area"));
+  j.set("init", Json::string(c.init));
+  j.set("epochs", Json::integer(c.epochs));
+  j.set("batch", Json::integer(c.batch));
+  j.set("lr", Json::number(c.lr));
+  j.set("lr_step", Json::integer(c.lr_step));
+  j.set("lr_decay", Json::number(c.lr_decay));
+  j.set("weight_decay", Json::number(c.weight_decay));
+  j.set("augment", Json::boolean(c.augment));
+  j.set("seed", Json::integer(c.seed));
+  if (!c.calibration.empty()) j.set("calibration", Json::string(c.calibration));
+  return to_json(j, 2) + "\n";
+}
+
+namespace {
+
+// The member `key` of `j` as an integer in [lo, hi] (integer_in) or a number in [lo, hi] (real_in).
+int64_t integer_in(const Json& j, const char* key, int64_t lo, int64_t hi) {
+  const int64_t x = j.at(key).as_int64();
+  QLOSS_CHECK(lo <= x && x <= hi, "'", key, "' must be in [", lo, ", ", hi, "], found ", x);
+  return x;
+}
+
+double real_in(const Json& j, const char* key, double lo, double hi) {
+  const double x = j.at(key).as_double();
+  QLOSS_CHECK(lo <= x && x <= hi, "'", key, "' must be in [", lo, ", ", hi, "], found ", x);
+  return x;
+}
+
+// The member `key` of `j`: a string that is one of `choices`.
+std::string choice(const Json& j, const char* key, std::initializer_list<const char*> choices) {
+  const std::string& s = j.at(key).as_string();
+  std::string names;
+  for (const char* c : choices) {
+    if (s == c) return s;
+    names += std::string(names.empty() ? "" : " or ") + c;
+  }
+  fail("'", key, "' must be ", names, ", found '", s, "'");
+}
+
+}  // namespace
+
+// The ranges are those of the train flags (train.cpp); widths and embedding as latent.
+TrainConfig config_from_json(const std::string& text, const std::string& path) {
+  const Json j = parse_json(text, path);
+  TrainConfig c;
+  try {
+    const Json& m = j.at("model");
+    c.model.preset = m.at("preset").as_string();  // a label: the sizes below make the model
+    c.model.k = integer_in(m, "k", 1, 1000);
+    const auto& w = m.at("edge_widths").as_array();
+    QLOSS_CHECK(w.size() == 4, "model.edge_widths must list 4 widths");
+    for (size_t i = 0; i < 4; ++i) {
+      c.model.edge_widths[i] = w[i].as_int64();
+      QLOSS_CHECK(1 <= c.model.edge_widths[i] && c.model.edge_widths[i] <= (1 << 16),
+                  "model.edge_widths must be in [1, 65536], found ", c.model.edge_widths[i]);
+    }
+    c.model.embedding = integer_in(m, "embedding", 1, 1 << 16);
+    c.model.latent = integer_in(m, "latent", 2, 1 << 16);
+    c.model.patches = integer_in(m, "patches", 1, 10000);
+    c.model.points = integer_in(m, "points", 1, 1 << 22);
+    QLOSS_CHECK(c.model.points % c.model.patches == 0, "model.points (", c.model.points,
+                ") must be a multiple of model.patches (", c.model.patches, ")");
+    c.data = j.at("data").as_string();
+    if (j.find("more_data"))
+      for (const Json& d : j.at("more_data").as_array()) c.more_data.push_back(d.as_string());
+    if (j.find("calibration")) c.calibration = j.at("calibration").as_string();
+    c.weights = parse_loss_weights(j.at("loss").as_string());
+    c.reduction = choice(j, "reduction", {"paper", "mean"}) == "mean" ? Reduction::Mean : Reduction::PaperSum;
+    // Absent in runs made before these fields existed: they then resume as they were trained.
+    if (j.find("l1_reduction")) {
+      if (choice(j, "l1_reduction", {"same", "mean"}) == "mean") c.l1_reduction = Reduction::Mean;
+    }
+    if (j.find("normals"))
+      c.normals = choice(j, "normals", {"area", "uniform"}) == "uniform" ? NormalWeighting::Uniform : NormalWeighting::Area;
+    c.init = choice(j, "init", {"paper", "pytorch"});
+    c.epochs = integer_in(j, "epochs", 0, 1000000);
+    c.batch = integer_in(j, "batch", 2, 100000);
+    c.lr = real_in(j, "lr", 1e-12, 10.0);
+    c.lr_step = integer_in(j, "lr_step", 1, 1000000);
+    c.lr_decay = real_in(j, "lr_decay", 0.0, 1.0);
+    c.weight_decay = real_in(j, "weight_decay", 0.0, 10.0);
+    c.augment = j.at("augment").as_bool();
+    c.seed = integer_in(j, "seed", 0, std::numeric_limits<int64_t>::max());
+  } catch (const Error& e) {
+    fail(path, ": ", e.what());
+  }
+  return c;
+}
+
+TrainConfig load_config(const std::string& path) { return config_from_json(read_file_bytes(path), path); }
+
+}  // namespace qloss
