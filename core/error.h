@@ -1,7 +1,7 @@
-// error.h: the one error type of qloss and the checks that throw it.
+// error.h: qloss's two error types and the checks that throw them.
 //
-// Every failure that a user can cause (bad shapes, bad files, bad flags) throws qloss::Error with
-// a message that says what was expected and what was found. Never throw inside an OpenMP region:
+// Every failure that a user can cause (bad shapes, bad files) throws qloss::Error with a message
+// that says what was expected and what was found; a bad command line throws UsageError. Never throw inside an OpenMP region:
 // validate first, then run the parallel loop.
 #pragma once
 #include <sstream>
@@ -11,6 +11,13 @@
 namespace qloss {
 
 struct Error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A bad command line or an input the command cannot take (a data folder without samples, ...):
+// `qloss` prints the message and the subcommand's usage line and exits with code 2. Libraries
+// throw it too, for inputs a user chose.
+struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 

@@ -2,19 +2,16 @@
 //
 // A subcommand reads its options by name (with defaults and ranges) and then calls finish(),
 // which refuses anything left over. Bad input throws UsageError: main() prints the message and
-// the subcommand's usage line and exits with code 2 (STYLE habit 11).
+// the subcommand's usage line and exits with code 2. UsageError is core/error.h's.
 #pragma once
 #include <cstdint>
 #include <map>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
-namespace qloss {
+#include "core/error.h"
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+namespace qloss {
 
 class Args {
  public:

@@ -15,7 +15,7 @@
 // Testing only: the environment variable QLOSS_TEST_CRASH=K:B makes the process kill itself with
 // SIGKILL during its K-th atomic write (counted from 1) once B bytes of it are written (flushed
 // first, so PATH.tmp holds them as a real crash would leave it); K:rename kills it after PATH.tmp
-// is complete and synced, just before the rename. tests/tools/test_crash.cpp uses it.
+// is complete and synced, just before the rename. tests/tools/test_robustness.cpp uses it.
 #pragma once
 #include <cstdint>
 #include <cstdio>

@@ -55,7 +55,4 @@ SafetensorsFile load_safetensors(const std::string& path);
 // The whole file's bytes in, every check of the format applied; `what` names it in errors.
 SafetensorsFile parse_safetensors(std::string_view bytes, const std::string& what);
 
-// CRC-32/IEEE (the zlib, PNG and gzip checksum) of bytes, continuing from crc (0 to start).
-uint32_t crc32_update(uint32_t crc, const void* bytes, size_t n);
-
 }  // namespace qloss

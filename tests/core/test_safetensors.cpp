@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/io/crc32.h"
 #include "core/io/json.h"
 #include "core/io/safetensors.h"
 #include "tests/test_util.h"

@@ -11,7 +11,7 @@
 
 #include "core/error.h"
 #include "core/rng.h"
-#include "core/io/safetensors.h"  // crc32_update
+#include "core/io/crc32.h"
 #include "core/io/file_bytes.h"
 #include "geometry/sharp_edges.h"
 #include "tests/geometry/mesh_fixtures.h"

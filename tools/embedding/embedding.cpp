@@ -14,7 +14,6 @@
 #include "core/io/safetensors.h"
 #include "geometry/parts/parts.h"
 #include "geometry/read_mesh.h"
-#include "tools/cli.h"
 #include "tools/prep/prep_pipeline.h"
 #include "tools/train/progress.h"
 #include "tools/train/trained_model.h"

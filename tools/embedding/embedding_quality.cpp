@@ -10,7 +10,6 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "tools/train/augment.h"
-#include "tools/cli.h"
 #include "tools/prep/prep_split.h"
 #include "tools/train/trained_model.h"
 

@@ -14,7 +14,6 @@
 #include "core/io/json.h"
 #include "geometry/connected_components.h"
 #include "core/io/file_bytes.h"
-#include "tools/cli.h"
 #include "tools/render/comparison.h"
 #include "tools/train/evaluate.h"
 #include "tools/render/png.h"
@@ -344,7 +343,7 @@ int run_table1(const ExperimentOptions& o) {
              "\"," + std::to_string(r.epochs) + "," + number_text(r.seconds, "%.1f");
       for (const auto& [name, value] : s) {
         md << " " << cell(value) << " |";
-        csv += "," + number_text(value, "%.6g");
+        csv.append(",").append(number_text(value, "%.6g"));  // not "," + ...: GCC 12's -Wrestrict false alarm
       }
       md << " " << format_duration(r.seconds) << " |\n";
       csv += "\n";

@@ -3,7 +3,7 @@
 
 #include "core/io/atomic_file.h"
 #include "core/error.h"
-#include "core/io/safetensors.h"  // crc32_update
+#include "core/io/crc32.h"
 #include "tools/render/deflate.h"
 
 namespace qloss {

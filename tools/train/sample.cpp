@@ -13,7 +13,6 @@
 
 #include "core/error.h"
 #include "core/io/safetensors.h"
-#include "tools/cli.h"
 
 namespace qloss {
 

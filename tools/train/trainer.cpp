@@ -19,7 +19,6 @@
 #include "nn/init.h"
 #include "tools/train/augment.h"
 #include "tools/train/batch.h"
-#include "tools/cli.h"
 #include "tools/train/progress.h"
 #include "tools/train/sample.h"
 #include "tools/train/train_step.h"
@@ -62,7 +61,7 @@ struct LossSums {
   double mean(size_t i) const { return count > 0 ? sum[i] / count : std::nan(""); }
   std::string encode() const {
     std::string s = exact(count);
-    for (double x : sum) s += " " + exact(x);
+    for (double x : sum) s.append(" ").append(exact(x));  // not " " + ...: GCC 12's -Wrestrict false alarm
     return s;
   }
   static LossSums decode(const std::string& text) {
