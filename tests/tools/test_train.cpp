@@ -3,12 +3,15 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "tests/tools/tiny_dataset.h"
+#include "nn/init.h"
+#include "tools/bench_step.h"
 #include "tools/train/trainer.h"
 
 namespace qloss::test {
@@ -167,6 +170,39 @@ TEST_CASE("train: --normals uniform and --l1-reduction mean change the normal an
   const std::string l1_mean = read(run(c) + "/metrics.csv");
   CHECK(plain != uniform);
   CHECK(plain != l1_mean);
+}
+
+TEST_CASE("train_step: Adam inside backward and after it give the same losses and bytes") {
+  // Three steps of the lite model on two batches of a generated part, once per update form
+  // (tools/train/train_step.h): every loss, parameter and optimiser moment must agree bit for bit.
+  const BenchInput in = bench_input("", 2, 128, 5);
+  std::vector<float> state[2];
+  std::vector<double> losses[2];
+  for (int form = 0; form < 2; ++form) {
+    ModelConfig c = model_preset("lite");
+    c.points = 125;
+    AutoEncoder model(c);
+    Rng init(0, 1);
+    init_parameters(model, InitScheme::Paper, init);
+    model.train();
+    Adam opt(model.named_parameters(), AdamOptions{1e-3, 0.9, 0.999, 1e-8, 0.0});
+    const Update update = form == 0 ? Update::InBackward : Update::AfterBackward;
+    for (int step = 0; step < 3; ++step) {
+      Rng uv = Rng(0, 4).split(uint64_t(step));
+      const LossValues v = train_step(model, opt, in.batches[size_t(step % 2)], uv, LossWeights{1.0, 1.0},
+                                      Reduction::PaperSum, "step", InjectNan::None, std::nullopt, update);
+      losses[form].push_back(v.total.item());
+    }
+    for (const Adam::Slot& s : opt.slots()) {
+      const std::vector<float> p = s.param.values();
+      state[form].insert(state[form].end(), p.begin(), p.end());
+      state[form].insert(state[form].end(), s.exp_avg.begin(), s.exp_avg.end());
+      state[form].insert(state[form].end(), s.exp_avg_sq.begin(), s.exp_avg_sq.end());
+    }
+  }
+  CHECK(losses[0] == losses[1]);
+  REQUIRE(state[0].size() == state[1].size());
+  CHECK(std::memcmp(state[0].data(), state[1].data(), state[0].size() * sizeof(float)) == 0);
 }
 
 }  // namespace qloss::test

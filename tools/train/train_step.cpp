@@ -1,4 +1,4 @@
-// train_step.cpp: the training step.
+// train_step.cpp: the training step — forward, loss, backward, update — and its two update forms.
 #include "tools/train/train_step.h"
 
 #include <cmath>
@@ -9,6 +9,56 @@
 #include "nn/finite.h"
 
 namespace qloss {
+namespace {
+
+// Adam's update of one slot, its finiteness checks and the --inject-nan faults; then the slot's
+// gradient is dropped. Shared by both update forms, so they run the same arithmetic.
+void update_slot(AutoEncoder& model, Adam& opt, size_t slot, const std::string& where, InjectNan inject) {
+  StageTimer optimiser("optimiser");
+  Adam::Slot& s = opt.slots()[slot];
+  if (inject == InjectNan::Grad && slot == 0) s.param.grad_data()[0] = NAN;
+  bool finite = opt.update(slot);  // false: a NaN or Inf in the gradient or the new value
+  if (inject == InjectNan::Param && slot == 0) s.param.data()[0] = NAN, finite = false;  // as if Adam made it
+  if (!finite) {  // name the tensor and the element, and stop
+    check_finite_gradient(s, where);
+    check_finite_state(model, where);
+  }
+  s.param.zero_grad();
+}
+
+// checked_loss, timed as the step's "loss" stage.
+LossValues loss_step(const Tensor& Y, const LossTargets& t, const LossWeights& weights, Reduction reduction,
+                     const std::string& where, std::optional<Reduction> l1_reduction) {
+  StageTimer timer("loss");
+  return checked_loss(Y, t, weights, reduction, where, l1_reduction);
+}
+
+// Backward of the loss. With Update::InBackward, Adam runs from the reverse sweep's leaf hook
+// (backward(root, hook), core/autograd.h): each parameter's gradient is checked, used and freed as
+// soon as it is complete, so the gradients of the whole model never exist at once. With
+// Update::AfterBackward it is a plain backward(), every gradient kept for update().
+void backward_step(AutoEncoder& model, Adam& opt, Tensor loss, Update update, const std::string& where,
+                   InjectNan inject) {
+  StageTimer timer("backward");
+  opt.zero_grad();
+  opt.begin_step();
+  if (update == Update::AfterBackward) return loss.backward();
+  backward(loss, [&](TensorImpl& leaf) {
+    const int64_t slot = opt.slot_of(&leaf);
+    if (slot >= 0) update_slot(model, opt, size_t(slot), where, inject);
+  });
+}
+
+// The update: Adam over every slot in order (Update::AfterBackward; with InBackward it already
+// ran), then the BatchNorm buffers' finiteness.
+void update_step(AutoEncoder& model, Adam& opt, Update update, const std::string& where, InjectNan inject) {
+  if (update == Update::AfterBackward)
+    for (size_t slot = 0; slot < opt.slots().size(); ++slot) update_slot(model, opt, slot, where, inject);
+  StageTimer timer("optimiser");
+  check_finite_buffers(model, where);
+}
+
+}  // namespace
 
 LossValues checked_loss(const Tensor& Y, const LossTargets& t, const LossWeights& weights, Reduction reduction,
                         const std::string& where, std::optional<Reduction> l1_reduction) {
@@ -21,38 +71,12 @@ LossValues checked_loss(const Tensor& Y, const LossTargets& t, const LossWeights
 
 LossValues train_step(AutoEncoder& model, Adam& opt, const LossTargets& t, Rng& uv, const LossWeights& weights,
                       Reduction reduction, const std::string& where, InjectNan inject,
-                      std::optional<Reduction> l1_reduction) {
-  Tensor Y = model.forward(t.points, &uv);
+                      std::optional<Reduction> l1_reduction, Update update) {
+  Tensor Y = model.forward(t.points, &uv);                                      // forward
   if (inject == InjectNan::Loss) Y.data()[0] = NAN;
-  LossValues v;
-  {
-    StageTimer timer("loss");
-    v = checked_loss(Y, t, weights, reduction, where, l1_reduction);
-  }
-  // Backward and Adam in one sweep: each parameter's gradient is checked, used and freed as soon as
-  // it is complete (backward(root, hook), core/autograd.h), so the gradients of the whole model
-  // never exist at once. Bit for bit the same as backward() then opt.step() (tests/nn/test_layers).
-  {
-    StageTimer timer("backward");
-    opt.zero_grad();
-    opt.begin_step();
-    backward(v.total, [&](TensorImpl& leaf) {
-      const int64_t slot = opt.slot_of(&leaf);
-      if (slot < 0) return;
-      StageTimer optimiser("optimiser");
-      Adam::Slot& s = opt.slots()[size_t(slot)];
-      if (inject == InjectNan::Grad && slot == 0) s.param.grad_data()[0] = NAN;
-      bool finite = opt.update(size_t(slot));  // false: a NaN or Inf in the gradient or the new value
-      if (inject == InjectNan::Param && slot == 0) s.param.data()[0] = NAN, finite = false;  // as if Adam made it
-      if (!finite) {  // name the tensor and the element, and stop
-        check_finite_gradient(s, where);
-        check_finite_state(model, where);
-      }
-      s.param.zero_grad();
-    });
-  }
-  StageTimer timer("optimiser");
-  check_finite_buffers(model, where);
+  LossValues v = loss_step(Y, t, weights, reduction, where, l1_reduction);     // loss
+  backward_step(model, opt, v.total, update, where, inject);                    // backward
+  update_step(model, opt, update, where, inject);                               // update
   return v;
 }
 

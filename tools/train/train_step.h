@@ -1,5 +1,5 @@
-// train_step.h: one training step — forward, losses, backward, Adam — shared by `qloss train` and
-// `qloss bench` so that the benchmark times exactly what training runs.
+// train_step.h: one training step — forward → loss → backward → update (Adam) — shared by
+// `qloss train` and `qloss bench` so that the benchmark times exactly what training runs.
 #pragma once
 #include <optional>
 #include <string>
@@ -21,12 +21,20 @@ LossValues checked_loss(const Tensor& Y, const LossTargets& t, const LossWeights
 // parameter after Adam's update — to see each check stop training.
 enum class InjectNan { None, Loss, Grad, Param };
 
+// Where Adam's update runs. InBackward (the default, what `qloss train` does): from the reverse
+// sweep's leaf hook, each parameter updated and its gradient freed as soon as the gradient is
+// complete, so the gradients of the whole model never exist together. AfterBackward: the textbook
+// order, a plain backward() keeping every gradient, then Adam over every parameter. Bit for bit the
+// same parameters, losses and optimiser state (tests/tools/test_train.cpp); InBackward needs less
+// memory.
+enum class Update { InBackward, AfterBackward };
+
 // One optimisation step on the batch `t` with decoder uv drawn from `uv`. `where` names the step in
 // error messages ("epoch 3, batch 7"). Throws, naming the step and the loss term or the tensor, when
 // a loss value, a gradient, a parameter or a buffer is not finite (nn/finite.h). Returns the loss
 // values of the forward pass.
 LossValues train_step(AutoEncoder& model, Adam& opt, const LossTargets& t, Rng& uv, const LossWeights& weights,
                       Reduction reduction, const std::string& where, InjectNan inject = InjectNan::None,
-                      std::optional<Reduction> l1_reduction = std::nullopt);
+                      std::optional<Reduction> l1_reduction = std::nullopt, Update update = Update::InBackward);
 
 }  // namespace qloss
