@@ -16,7 +16,9 @@ MatrixX4d face_planes(const MatrixX3d& V, const MatrixX3i& F) {
     const double length = n.norm();
     if (!(length > 0.0)) continue;  // zero area: no plane
     const Eigen::RowVector3d unit = n / length;
-    P.row(f) << unit, -unit.dot(v0);
+    // Element by element: `P.row(f) << unit, d` makes GCC 12 warn (-Warray-bounds, a false alarm
+    // on the vector load Eigen emits for the 3-vector).
+    P(f, 0) = unit(0), P(f, 1) = unit(1), P(f, 2) = unit(2), P(f, 3) = -unit.dot(v0);
   }
   return P;
 }

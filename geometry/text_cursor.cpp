@@ -39,8 +39,12 @@ bool parse_int64(std::string_view token, int64_t& x) { return parse_all(token, x
 std::string quoted(std::string_view token) {
   if (token.empty()) return "the end of the file";
   constexpr size_t kShown = 40;
-  if (token.size() > kShown) return "'" + std::string(token.substr(0, kShown)) + "...'";
-  return "'" + std::string(token) + "'";
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, a known false alarm) on
+  // "literal" + std::string.
+  std::string s = "'";
+  s += token.substr(0, kShown);
+  s += token.size() > kShown ? "...'" : "'";
+  return s;
 }
 
 void TextCursor::skip_space() {

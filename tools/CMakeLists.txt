@@ -27,5 +27,8 @@ add_executable(qloss main.cpp)
 target_link_libraries(qloss PRIVATE qloss_tools)
 if(QLOSS_STATIC)
   target_link_options(qloss PRIVATE -static)
+  # libgomp.a makes ld warn about dlopen in a static binary (its offloading plugins, never loaded:
+  # qloss has no `omp target`); link_quiet.sh drops that one message and passes the rest.
+  set_property(TARGET qloss PROPERTY RULE_LAUNCH_LINK "${CMAKE_CURRENT_SOURCE_DIR}/link_quiet.sh")
 endif()
 set_target_properties(qloss PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

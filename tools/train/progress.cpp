@@ -29,11 +29,14 @@ double Progress::elapsed() const {
 
 std::string Progress::line(int64_t done, const std::string& detail) const {
   const double t = elapsed(), frac = total_ > 0 ? double(done) / double(total_) : 1.0;
-  const std::string eta = done > 0 && done < total_ ? " ETA " + format_duration(t / double(done) * double(total_ - done)) : "";
+  // Strings appended, not "literal" + std::string: GCC 12 warns on that (-Wrestrict, a known false
+  // alarm).
+  std::string eta;
+  if (done > 0 && done < total_) eta.append(" ETA ").append(format_duration(t / double(done) * double(total_ - done)));
   std::string bar;
   if (tty_) {
     const int width = 24, full = int(frac * width + 0.5);
-    bar = "[" + std::string(size_t(full), '#') + std::string(size_t(width - full), '.') + "] ";
+    bar.append("[").append(size_t(full), '#').append(size_t(width - full), '.').append("] ");
   }
   char head[96];
   std::snprintf(head, sizeof head, "%s%lld/%lld %s (%s%s)", bar.c_str(), (long long)done, (long long)total_,
