@@ -1,6 +1,6 @@
 // autograd.h: grad mode, recording ops on the tape, and the helpers every backward uses.
 //
-// An op is written as (STYLE habit 4):
+// An op is written as follows, forward and backward together:
 //   Tensor relu(const Tensor& x) {
 //     Tensor y = empty_like_shape(x.shape());
 //     ... forward into y ...

@@ -1,4 +1,4 @@
-// shape_ops.cpp: reshape, permute/transpose, concat and slice — all copy (STYLE habit 3: no views).
+// shape_ops.cpp: reshape, permute/transpose, concat and slice — all copy (no views).
 //
 // concat and slice see tensors as (outer, A, inner) around their axis and move blocks of rows;
 // their backwards move the same blocks the other way.

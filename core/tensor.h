@@ -1,6 +1,6 @@
 // tensor.h: the one data type of qloss's autodiff — a float32 array with a gradient and a graph node.
 //
-// A tensor is simple (STYLE habit 3): a shape of rank <= 4 and a contiguous row-major float
+// A tensor is simple: a shape of rank <= 4 and a contiguous row-major float
 // buffer, plus `grad` (same size, allocated on first use) and the `node` of the op that made it.
 // `Tensor` is a cheap handle (a shared pointer): copying a Tensor shares the same storage, like a
 // Python reference. Ops never alias storage: reshape, transpose and slice copy.

@@ -28,7 +28,7 @@ class Adam {
   void zero_grad();  // drops every parameter's gradient
 
   // step() in pieces, bit for bit the same: begin_step() once (t ← t + 1), then update(i) for
-  // each slot — e.g. from backward(root, hook) as each gradient completes (tools/train_step.cpp).
+  // each slot — e.g. from backward(root, hook) as each gradient completes (tools/train/train_step.cpp).
   void begin_step();
   // Returns false when a gradient element or an updated parameter is NaN or ±Inf (checked in the
   // same pass); skipped (true) when the parameter has no gradient.

@@ -20,8 +20,6 @@ add_library(qloss_tools STATIC
   interpolate_cmd.cpp
 )
 target_link_libraries(qloss_tools PUBLIC qloss_train qloss_render qloss_prep qloss_embedding qloss_experiment)
-# `qloss bench` finds the shared benchmark mesh beside the checkout when nothing nearer has it.
-set_source_files_properties(bench_step.cpp PROPERTIES COMPILE_DEFINITIONS QLOSS_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 
 add_executable(qloss main.cpp)
 target_link_libraries(qloss PRIVATE qloss_tools)

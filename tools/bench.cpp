@@ -2,14 +2,14 @@
 //
 //   qloss bench [--preset paper] [--batch 4] [--points 2500] [--threads T] [--steps 5] [--warmup 2]
 //               [--mesh FILE] [--json FILE]
-// times full training steps — tools/train_step.h's train_step(), exactly what `qloss train` runs —
-// on the input ../shared/bench/bench_step.py builds for PyTorch (tools/bench_step.h), and reports
+// times full training steps — tools/train/train_step.h's train_step(), exactly what `qloss train` runs —
+// on the input tools/scripts/baseline/bench_step.py builds for PyTorch (tools/bench_step.h), and reports
 // the median / min / max step time, the median step's stages (core/profile.h), GFLOP/s against the
 // machine's sgemm speed, and the peak resident memory.
 //
 //   qloss bench --chamfer [--batch 16] [--points 2500] [--threads T] [--reps 5] [--json FILE]
 // times the Chamfer distance forward + backward on random points in the unit cube (as
-// ../shared/bench/bench_chamfer.py does for PyTorch's dense version) and reports the median over
+// tools/scripts/baseline/bench_chamfer.py does for PyTorch's dense version) and reports the median over
 // --reps runs after one warm-up, and the peak resident memory added by one run.
 #include <algorithm>
 #include <chrono>
@@ -62,13 +62,13 @@ static const StageInfo kStages[] = {
 static const char* kBenchHelp =
     "Measure performance.\n\n%s\n\n"
     "Training step (the default): the median time of a full training step as `qloss train` runs it\n"
-    "(tools/train_step.cpp): forward (DGCNN encoder, AtlasNet decoder with random uv), Chamfer +\n"
+    "(tools/train/train_step.cpp): forward (DGCNN encoder, AtlasNet decoder with random uv), Chamfer +\n"
     "quadric loss with weights 1 and 1 and the paper code's reduction (sum over points, mean over the\n"
     "batch: dg_atlasnet.py's chamfer_quadric), backward, Adam at lr 1e-4. The model starts from the\n"
     "paper's initialisation; W warm-up steps, then S timed steps, alternating two batches. Input as\n"
-    "../shared/bench/bench_step.py: the 2500-vertex ABC mesh data/abc/nitinagarwal__QuadricLoss/\n"
-    "sample.obj from ../shared (found under $QLOSS_SHARED, beside the binary, or beside the checkout;\n"
-    "a generated part when it is absent, and the output says so), as B copies randomly rotated,\n"
+    "tools/scripts/baseline/bench_step.py's: the mesh of --mesh, by default the 2500-vertex ABC mesh\n"
+    "$QLOSS_SHARED/data/abc/nitinagarwal__QuadricLoss/sample.obj (a generated part when\n"
+    "$QLOSS_SHARED is unset or lacks it, and the output says so), as B copies randomly rotated,\n"
     "scaled by U(0.5, 1.5) along x and z and normalised to the unit sphere, with their vertex\n"
     "quadrics. N < 2500: a random vertex subset; N > 2500: the mesh refined to N vertices by\n"
     "longest-edge bisection. Output points: N rounded down to a multiple of the 25 patches.\n\n"
@@ -78,7 +78,7 @@ static const char* kBenchHelp =
     "  --threads T     OpenMP threads (default: all cores)\n"
     "  --steps S       timed steps (default 5)\n"
     "  --warmup W      untimed steps first (default 2)\n"
-    "  --mesh FILE     the mesh to copy instead of the shared sample.obj ('part': the generated one)\n"
+    "  --mesh FILE     the mesh to copy instead of sample.obj ('part': the generated one)\n"
     "  --json FILE     also write the figures as JSON\n\n"
     "Reported: median / min / max step time; the stages of the median step (the lower middle one for\n"
     "even S), from core/profile.h's stage timers:\n"
@@ -90,18 +90,18 @@ static const char* kBenchHelp =
     "Peak RSS: the process's high-water mark after the steps (bench_step.py reports ru_maxrss).\n\n"
     "Compare with PyTorch on the same machine, nothing else running, back to back, same T:\n"
     "  qloss bench --preset paper --batch 4 --threads 1\n"
-    "  (cd ../shared/bench && ./run_baseline.sh 1 bench_step.py --batch 4 --json torch_1.json)\n"
+    "  (cd tools/scripts/baseline && ./run_baseline.sh 1 bench_step.py --batch 4 --json torch_1.json)\n"
     "  qloss bench --preset paper --batch 4 --threads 2\n"
-    "  (cd ../shared/bench && ./run_baseline.sh 2 bench_step.py --batch 4 --json torch_2.json)\n"
+    "  (cd tools/scripts/baseline && ./run_baseline.sh 2 bench_step.py --batch 4 --json torch_2.json)\n"
     "run_baseline.sh is PyTorch at its best (glibc keeps freed memory: faster, more RSS); its default\n"
     "memory mode, the fair reference for peak RSS:\n"
-    "  (cd ../shared/bench && OMP_NUM_THREADS=T /usr/bin/python3 bench_step.py --batch 4 --threads T)\n"
+    "  (cd tools/scripts/baseline && OMP_NUM_THREADS=T /usr/bin/python3 bench_step.py --batch 4 --threads T)\n"
     "bench_step.py has no lite model (its encoder widths are fixed). tools/scripts/bench_compare.sh\n"
     "runs the whole comparison and writes a Markdown table.\n\n"
     "Chamfer (--chamfer): the Chamfer distance forward + backward on random points in the unit cube,\n"
     "N = M; the median of R timed runs (default 5) after one warm-up, and the peak memory added by one\n"
     "run. Compare with:\n"
-    "  ../shared/bench/run_baseline.sh T bench_chamfer.py --batch 16 --points 2500\n";
+    "  tools/scripts/baseline/run_baseline.sh T bench_chamfer.py --batch 16 --points 2500\n";
 
 static std::string stage_help() {
   std::string s;
@@ -309,7 +309,7 @@ static int bench_command(int argc, char** argv) {
   o.steps = args.integer("steps", 5, 1, 10000);
   o.warmup = args.integer("warmup", 2, 0, 10000);
   o.mesh = args.text("mesh", default_bench_mesh());
-  if (o.mesh == "part") o.mesh.clear();  // the generated stand-in, as when ../shared is absent
+  if (o.mesh == "part") o.mesh.clear();  // the generated stand-in, as without $QLOSS_SHARED
   o.json = json;
   args.finish();
   if (N < o.model.patches || N < o.model.k)

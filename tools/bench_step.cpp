@@ -23,18 +23,10 @@ namespace fs = std::filesystem;
 static const char* kSharedMesh = "data/abc/nitinagarwal__QuadricLoss/sample.obj";
 
 std::string default_bench_mesh() {
-  std::vector<fs::path> roots;
-  if (const char* env = std::getenv("QLOSS_SHARED"); env && *env) roots.push_back(env);
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    roots.push_back(exe.parent_path() / ".." / "shared");
-    roots.push_back(exe.parent_path() / ".." / ".." / "shared");
-  }
-  roots.push_back(QLOSS_SHARED_DIR);
-  for (const fs::path& root : roots)
-    if (fs::exists(root / kSharedMesh)) return (root / kSharedMesh).lexically_normal().string();
-  return "";
+  const char* env = std::getenv("QLOSS_SHARED");
+  if (!env || !*env) return "";
+  const fs::path mesh = fs::path(env) / kSharedMesh;
+  return fs::exists(mesh) ? mesh.lexically_normal().string() : "";
 }
 
 // A uniformly random rotation (as bench_step.py): the unit quaternion of four normal draws.
@@ -87,7 +79,8 @@ BenchInput bench_input(const std::string& mesh_path, int64_t B, int64_t N, uint6
     MatrixX3i F0;
     make_part(recipe, V0, F0);
     resample_to_count(V0, F0, 2500, V, F);
-    in.source = "no shared mesh: the generated part '" + part_recipe_line(recipe) + "' resampled to 2500 vertices";
+    in.source = "no mesh (--mesh, $QLOSS_SHARED): the generated part '" + part_recipe_line(recipe) +
+                "' resampled to 2500 vertices";
   }
   const int64_t n = V.rows();
   if (N > n) {

@@ -1,7 +1,7 @@
 // bench_step.h: what `qloss bench` feeds a timed training step and how it counts the work, as
-// ../shared/bench/bench_step.py does for the PyTorch baseline.
+// tools/scripts/baseline/bench_step.py does for the PyTorch baseline.
 //
-// Input: one mesh (by default the shared 2500-vertex ABC part nitinagarwal__QuadricLoss/sample.obj)
+// Input: one mesh (by default the 2500-vertex ABC part nitinagarwal__QuadricLoss/sample.obj)
 // as B copies, each scaled by diag(s_x, 1, s_z) with s ~ U(0.5, 1.5), rotated by a uniformly
 // random rotation (a normalised 4-vector of normals as a quaternion) and normalised into the unit
 // sphere, with its vertex quadrics. N input points per copy: all vertices when the mesh has N; a
@@ -25,12 +25,12 @@ struct BenchInput {
   std::string points;                  // how the N points were made from its vertices
 };
 
-// The shared mesh file: under $QLOSS_SHARED, else ../shared beside the binary's folder or its
-// parent, else the checkout's ../shared (known when qloss was built). "" when none exists.
+// The optional ABC mesh $QLOSS_SHARED/data/abc/nitinagarwal__QuadricLoss/sample.obj, or "" when
+// $QLOSS_SHARED is unset or has no such file (the bench then uses a generated part).
 std::string default_bench_mesh();
 
 // Two batches of B copies with N points each, drawn from Rng(seed, ...). An empty mesh_path
-// stands in a generated part (geometry/parts.h) resampled to 2500 vertices.
+// stands in a generated part (geometry/parts/parts.h) resampled to 2500 vertices.
 BenchInput bench_input(const std::string& mesh_path, int64_t B, int64_t N, uint64_t seed);
 
 // Floating-point operations of one training step of model c on B shapes of N input points, for a

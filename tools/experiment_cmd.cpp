@@ -1,4 +1,4 @@
-// experiment_cmd.cpp: `qloss experiment table1` — flags into ExperimentOptions (tools/experiment.h).
+// experiment_cmd.cpp: `qloss experiment table1` — flags into ExperimentOptions (tools/experiment/experiment.h).
 #include <cstdio>
 #include <filesystem>
 #include <limits>

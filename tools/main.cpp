@@ -1,6 +1,6 @@
 // main.cpp: the `qloss` command — finds the subcommand and runs it.
 //
-// Exit codes (STYLE habit 11): 0 success, 1 failure (the message says why), 2 usage error (the
+// Exit codes: 0 success, 1 failure (the message says why), 2 usage error (the
 // message is followed by the usage line).
 #include <malloc.h>
 

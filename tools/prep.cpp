@@ -1,6 +1,6 @@
 // prep.cpp: `qloss prep` — turn CAD meshes (or generated parts) into a training dataset folder.
 //
-// The flags become PrepOptions and the sources of tools/prep_pipeline.h, which does the work; this
+// The flags become PrepOptions and the sources of tools/prep/prep_pipeline.h, which does the work; this
 // file prints the closing summary and chooses the exit code.
 #include <cstdio>
 #include <limits>

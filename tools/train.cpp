@@ -143,7 +143,7 @@ static int train_command(int argc, char** argv) {
   }
   bool resume = a.has("resume");
   TrainConfig c;
-  std::optional<FolderLock> lock;  // the run folder's, held until training ends (core/folder_lock.h)
+  std::optional<FolderLock> lock;  // the run folder's, held until training ends (core/io/folder_lock.h)
   // Every flag is read before anything is checked or touched, so a misspelt one is reported first.
   std::string dir;
   int64_t epochs = -1;

@@ -27,7 +27,7 @@
 namespace qloss {
 
 // A file could not be written: the fault of the place written to (full, read-only, failing), not of
-// the data, so a batch job stops at it rather than carrying on (tools/prep_pipeline.cpp).
+// the data, so a batch job stops at it rather than carrying on (tools/prep/prep_pipeline.cpp).
 struct WriteError : Error {
   using Error::Error;
 };

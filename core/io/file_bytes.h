@@ -12,7 +12,7 @@ namespace qloss {
 // directory, cannot be read, or is empty.
 std::string read_file_bytes(const std::string& path);
 
-// Writes `bytes` to the file at `path`, replacing it atomically (core/atomic_file.h). Fails with a
+// Writes `bytes` to the file at `path`, replacing it atomically (core/io/atomic_file.h). Fails with a
 // WriteError naming the file and the system's reason (disk full, read-only, ...), leaving the old
 // file as it was.
 void write_file_bytes(const std::string& path, const std::string& bytes);

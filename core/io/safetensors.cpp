@@ -308,7 +308,7 @@ void save_safetensors(const std::string& path, const std::vector<ArrayView>& arr
   for (int k = 0; k < 8; ++k)
     length[k] = static_cast<unsigned char>(uint64_t(text.size()) >> (8 * k));
 
-  // A crash leaves the old file or the new one (core/atomic_file.h).
+  // A crash leaves the old file or the new one (core/io/atomic_file.h).
   AtomicFile f(path);
   f.write(length, 8);
   f.write(text.data(), text.size());

@@ -45,7 +45,7 @@ struct SafetensorsFile {
 };
 
 // Writes the arrays in the given order, atomically: to path + ".tmp", flushed and fsynced, then
-// renamed over path, then the folder is fsynced (core/atomic_file.h). Metadata keys starting "qloss.checksum" are
+// renamed over path, then the folder is fsynced (core/io/atomic_file.h). Metadata keys starting "qloss.checksum" are
 // reserved.
 void save_safetensors(const std::string& path, const std::vector<ArrayView>& arrays,
                       const std::map<std::string, std::string>& metadata);

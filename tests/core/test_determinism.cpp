@@ -1,5 +1,5 @@
 // test_determinism.cpp: the same graph at 1 and at 2 OpenMP threads gives bitwise identical
-// outputs and gradients (STYLE habit 7). Sizes are chosen to span many chunks and GEMM tiles.
+// outputs and gradients. Sizes are chosen to span many chunks and GEMM tiles.
 #include <doctest/doctest.h>
 
 #include "core/autograd.h"

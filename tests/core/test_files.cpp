@@ -1,5 +1,5 @@
-// test_files.cpp: writes that fail and folders two processes want (core/atomic_file.h,
-// core/folder_lock.h).
+// test_files.cpp: writes that fail and folders two processes want (core/io/atomic_file.h,
+// core/io/folder_lock.h).
 //
 // A write past the file-size limit (RLIMIT_FSIZE in a forked child, SIGXFSZ ignored: EFBIG) and a
 // write into a full tmpfs (ENOSPC; root only) must fail naming the file and the reason and leave

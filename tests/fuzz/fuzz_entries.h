@@ -19,9 +19,9 @@ void obj(std::string_view bytes);          // geometry/read_obj.h
 void ply(std::string_view bytes);          // geometry/read_ply.h
 void off(std::string_view bytes);          // geometry/read_off.h
 void stl(std::string_view bytes);          // geometry/read_stl.h
-void safetensors(std::string_view bytes);  // core/safetensors.h, then nn/checkpoint.h into a small net
-void sample(std::string_view bytes);       // tools/sample.h
-void config(std::string_view bytes);       // core/json.h, then tools/trainer.h's config_from_json
+void safetensors(std::string_view bytes);  // core/io/safetensors.h, then nn/checkpoint.h into a small net
+void sample(std::string_view bytes);       // tools/train/sample.h
+void config(std::string_view bytes);       // core/io/json.h, then tools/train/trainer.h's config_from_json
 
 // The net that `safetensors` loads checkpoints into: the smallest with every kind of state entry
 // (parameters fc.weight, fc.bias, bn.weight, bn.bias; buffers bn.running_mean, bn.running_var;

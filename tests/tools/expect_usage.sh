@@ -1,7 +1,7 @@
 #!/bin/sh
 # expect_usage.sh COMMAND MESSAGE QLOSS ARGS...: runs `QLOSS COMMAND ARGS...` and passes when it exits
 # with code 2 after printing a one-line error "qloss: COMMAND: ..." that contains MESSAGE (a fixed
-# string), followed by the command's usage line (STYLE habit 11).
+# string), followed by the command's usage line.
 cmd=$1 message=$2 qloss=$3
 shift 3
 out=$("$qloss" "$cmd" "$@" 2>&1)

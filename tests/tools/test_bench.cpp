@@ -60,10 +60,10 @@ TEST_CASE("the naive FLOP count of the paper model at batch 4 is the baseline RE
 }
 
 TEST_CASE("bench: a lite step on a vertex subset of the shared mesh") {
-  if (shared_path("data/abc/nitinagarwal__QuadricLoss/sample.obj").empty()) {
-    return skip("../shared/data/abc not found");
-  }
-  const Json j = run_bench({"--preset", "lite", "--batch", "2", "--points", "256", "--steps", "1", "--warmup", "0"});
+  const std::string mesh = shared_path("data/abc/nitinagarwal__QuadricLoss/sample.obj");
+  if (mesh.empty()) return skip("../shared/data/abc not found");
+  const Json j = run_bench(
+      {"--preset", "lite", "--batch", "2", "--points", "256", "--steps", "1", "--warmup", "0", "--mesh", mesh.c_str()});
   check_report(j, 1);
   CHECK(j.at("input").as_string().find("sample.obj") != std::string::npos);
   CHECK(j.at("input_points").as_string().find("random subset of 256") != std::string::npos);

@@ -1,5 +1,5 @@
 // test_prep.cpp: `qloss prep` in-process — the split, synthetic and real datasets, resuming, and
-// bad inputs that must not stop the batch (tools/prep_pipeline.h, tools/prep_split.h).
+// bad inputs that must not stop the batch (tools/prep/prep_pipeline.h, tools/prep/prep_split.h).
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -59,7 +59,7 @@ std::map<std::string, std::string> dataset_bytes(const std::string& dir) {
 TEST_CASE("prep: names are sanitised and the split depends on each name only") {
   CHECK(sanitize_name("a b/c:d.obj-x_1") == "a_b_c_d.obj-x_1");
   CHECK(sanitize_name("") == "_");
-  CHECK(sanitize_name("..") == "._");  // never a name read_split refuses (tools/sample.h)
+  CHECK(sanitize_name("..") == "._");  // never a name read_split refuses (tools/train/sample.h)
   CHECK(sanitize_name("a...b") == "a._.b");
   CHECK(fnv1a64("") == 14695981039346656037ull);
   CHECK(fnv1a64("a") == 0xaf63dc4c8601ec8cull);  // the published FNV-1a 64 test vector

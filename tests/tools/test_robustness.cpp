@@ -1,7 +1,7 @@
 // test_robustness.cpp: what must survive a crash, a numerical fault or bad input (issue #6).
 //
 // The `qloss` binary (QLOSS_BINARY) is killed with SIGKILL at chosen points through the test-only
-// QLOSS_TEST_CRASH=K:B of core/atomic_file.h — including in the middle of a checkpoint and between
+// QLOSS_TEST_CRASH=K:B of core/io/atomic_file.h — including in the middle of a checkpoint and between
 // a complete temporary file and its rename — and resumed: every checkpoint must load at every
 // moment, and the resumed run must end with the bytes of a run never interrupted. An interrupted
 // `qloss prep` run again must skip what is complete and remake the rest, and give the bytes of a

@@ -6,13 +6,13 @@
 // S shapes, L = the model's latent size; shapes are encoded one at a time, so a shape's latent is
 // the same whatever else is embedded with it.
 //
-// File FILE.safetensors (core/safetensors.h: checksummed, written atomically):
+// File FILE.safetensors (core/io/safetensors.h: checksummed, written atomically):
 //   "latent"  F32 (S, L)  row s is sample s's latent
 //   "label"   I64 (S)     sample s's label, as an index into the metadata "labels"
 // metadata "format" = "qloss-embedding-1"; "names", "splits" (train or test) and "labels" are
 // newline-joined lists: the S sample names in row order, their S splits, and the distinct labels
 // (sorted); "label_kind" says what the labels are; "checkpoint" and "data" where it came from.
-// A label is the part kind for a generated part (its source is a recipe line, geometry/parts.h)
+// A label is the part kind for a generated part (its source is a recipe line, geometry/parts/parts.h)
 // and the source file's folder name for a real mesh. FILE.csv beside it holds the same rows:
 // name,split,label,z0,...,z{L-1} (floats in %.9g, which round-trip float32 exactly).
 #pragma once

@@ -173,7 +173,7 @@ std::string quality_markdown(const QualityReport& r, const std::string& title) {
       "- k-NN accuracy: the fraction of test shapes whose label is the majority label of their k nearest train\n"
       "  shapes (a tie goes to the label whose nearest member comes first).\n"
       "- precision@5: the mean fraction of a test shape's 5 nearest train shapes that share its label.\n"
-      "- copy nearest: each test shape rotated and scaled as the training augmentation does (tools/augment.h:\n"
+      "- copy nearest: each test shape rotated and scaled as the training augmentation does (tools/train/augment.h:\n"
       "  one axis scaled by U(0.5, 1.5), a rotation of at most 18 degrees), renormalised; the fraction of test\n"
       "  shapes whose copy is nearer to them than any other shape of the dataset is.\n"
       "- D2 histogram: all pairwise distances of the input vertices in 32 bins over [0, 2] (Osada et al. 2002).\n"

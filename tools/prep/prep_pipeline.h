@@ -8,7 +8,7 @@
 // then simplified), normalised into the unit sphere (normalize_unit_sphere.h), and measured: the
 // symmetric Hausdorff distance (metro.h) between the sample and the original component under
 // the same normalisation, so it is in units of the sample's radius. Each kept component becomes
-// DIR/samples/<stem>_c<component>.safetensors (tools/sample.h).
+// DIR/samples/<stem>_c<component>.safetensors (tools/train/sample.h).
 //
 // Determinism: each source is processed on its own (the Metro samples come from an Rng seeded by
 // the seed and the sample's name), so every file written is the same at any thread count.
@@ -30,7 +30,7 @@ namespace qloss {
 struct PrepOptions {
   int vertices = 2500;               // vertices per sample (the paper's 2500)
   int min_vertices = 100;            // smaller components are dropped
-  double test_fraction = 0.1;        // see tools/prep_split.h
+  double test_fraction = 0.1;        // see tools/prep/prep_split.h
   uint64_t seed = 1;                 // split, Metro samples, synthetic recipes
   int64_t metro_samples = 2000;      // uniform surface samples per mesh for the Hausdorff error
   bool progress = true;              // draw a progress bar on stderr
@@ -75,7 +75,7 @@ struct PrepResult {
 // read, with its reason in the manifest); a folder without meshes goes to `problems`.
 std::vector<PrepSource> mesh_sources(const std::vector<std::string>& inputs, std::vector<std::string>& problems);
 
-// The sources for `qloss prep --synthetic N`: one per recipe (geometry/parts.h), stem
+// The sources for `qloss prep --synthetic N`: one per recipe (geometry/parts/parts.h), stem
 // "<kind>_<seed>", source the recipe line.
 std::vector<PrepSource> synthetic_sources(const std::vector<PartRecipe>& recipes);
 

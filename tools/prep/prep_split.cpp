@@ -18,7 +18,7 @@ std::string sanitize_name(const std::string& text) {
   std::string out = text.empty() ? "_" : text;
   for (size_t i = 0; i < out.size(); ++i) {
     char& c = out[i];
-    // A '.' right after a '.' becomes '_' too: ".." has no place in a name (tools/sample.h).
+    // A '.' right after a '.' becomes '_' too: ".." has no place in a name (tools/train/sample.h).
     const bool dot = c == '.' && (i == 0 || out[i - 1] != '.');
     const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || dot ||
                     c == '_' || c == '-';

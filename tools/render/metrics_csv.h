@@ -1,4 +1,4 @@
-// metrics_csv.h: read the metrics.csv that `qloss train` writes (tools/trainer.cpp).
+// metrics_csv.h: read the metrics.csv that `qloss train` writes (tools/train/trainer.cpp).
 //
 // The header is "epoch,lr,train_loss,train_<term>...,test_loss,test_<term>..." and each following
 // line one epoch, with the same number of comma-separated cells; a cell may be empty (a value not

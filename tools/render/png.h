@@ -21,7 +21,7 @@ uint32_t adler32_update(uint32_t adler, const void* bytes, size_t n);
 // The PNG file's bytes.
 std::string encode_png(const Image& image);
 
-// Writes encode_png(image) to path atomically (core/atomic_file.h), so a reader never sees a
+// Writes encode_png(image) to path atomically (core/io/atomic_file.h), so a reader never sees a
 // half-written picture; a failed write (disk full, ...) throws WriteError and keeps the old file.
 void write_png(const std::string& path, const Image& image);
 

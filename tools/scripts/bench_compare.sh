@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# bench_compare.sh: `qloss bench` against the PyTorch baseline (../shared/bench), side by side.
+# bench_compare.sh: `qloss bench` against the PyTorch baseline (tools/scripts/baseline), side by side.
 #
 # Usage: tools/scripts/bench_compare.sh OUT.md
 # Writes a Markdown report to OUT.md (progress goes to stderr). For each workload and thread count
@@ -16,6 +16,7 @@
 #      latent's batch norm cannot train on one shape (PyTorch refuses it too).
 # Environment:
 #   QLOSS=path of the qloss binary (default build/qloss)   THREADS="1 2"   RUNS=3   STEPS=5   WARMUP=2
+#   MESH=FILE.obj       the input of both (default $QLOSS_SHARED/data/abc/nitinagarwal__QuadricLoss/sample.obj)
 #   RUNS_LARGE=N        runs of the batch-16 comparison (default RUNS; each PyTorch step there is slow)
 #   NO_BASELINE=1       qloss only (also when PyTorch is not installed)
 #   SCALING_BASELINE=1  the baseline in the scaling table as well
@@ -29,7 +30,9 @@ set -euo pipefail
 out=${1:?usage: tools/scripts/bench_compare.sh OUT.md}
 root=$(cd "$(dirname "$0")/../.." && pwd)
 qloss=${QLOSS:-$root/build/qloss}
-bench_dir=${QLOSS_SHARED:-$root/../shared}/bench
+bench_dir=$root/tools/scripts/baseline
+# The one input mesh of both: MESH, else the ABC part under $QLOSS_SHARED (bench_step.py's default).
+mesh=${MESH:-${QLOSS_SHARED:-}/data/abc/nitinagarwal__QuadricLoss/sample.obj}
 py=/usr/bin/python3
 threads=${THREADS:-1 2}
 runs=${RUNS:-3} steps=${STEPS:-5} warmup=${WARMUP:-2}
@@ -42,6 +45,10 @@ if [[ ${BENCH_TINY:-0} == 1 ]]; then
   scaling_batches="2 3" scaling_points="128 256" lite_batch=2
 fi
 [[ -x $qloss ]] || { echo "no qloss binary at $qloss (build it, or set QLOSS)" >&2; exit 2; }
+if [[ ! -f $mesh ]]; then
+  echo "no mesh at $mesh (set MESH=FILE.obj or QLOSS_SHARED): qloss only, on its generated part" >&2
+  mesh=part NO_BASELINE=1
+fi
 baseline=1
 if [[ ${NO_BASELINE:-0} == 1 ]]; then
   baseline=0
@@ -84,11 +91,11 @@ measure() {
   for ((r = 1; r <= runs; r++)); do
     echo "[$tag] threads $t, run $r/$runs: qloss" >&2
     "$qloss" bench --preset "$p" --batch "$b" --points "$n" --threads "$t" --steps "$steps" --warmup "$warmup" \
-      --json "$work/$tag.q$r.json" >"$work/$tag.q$r.log"
+      --mesh "$mesh" --json "$work/$tag.q$r.json" >"$work/$tag.q$r.log"
     qs+=("$(field "$work/$tag.q$r.json" median_s)") qr+=("$(field "$work/$tag.q$r.json" peak_rss_mb)")
     if [[ $with_baseline == 1 ]]; then
       echo "[$tag] threads $t, run $r/$runs: PyTorch (run_baseline.sh, then default memory mode)" >&2
-      local args=(--batch "$b" --points "$n" $py_model --steps "$steps" --warmup "$warmup")
+      local args=(--mesh "$mesh" --batch "$b" --points "$n" $py_model --steps "$steps" --warmup "$warmup")
       (cd "$bench_dir" && ./run_baseline.sh "$t" bench_step.py "${args[@]}" --json "$work/$tag.t$r.json") >"$work/$tag.t$r.log"
       (cd "$bench_dir" && OMP_NUM_THREADS="$t" "$py" bench_step.py "${args[@]}" --threads "$t" \
         --json "$work/$tag.d$r.json") >"$work/$tag.d$r.log"

@@ -2,7 +2,7 @@
 # compare_meshlab.sh: our simplification against MeshLab's and OpenMesh's at the same vertex count.
 #
 # Usage: tools/scripts/compare_meshlab.sh [DATA_DIR] [TARGET]
-#   DATA_DIR  folder searched (recursively) for *.obj *.stl *.off *.ply; default ../shared/data/abc
+#   DATA_DIR  folder searched (recursively) for *.obj *.stl *.off *.ply; default $QLOSS_SHARED/data/abc
 #   TARGET    vertex count of every output; default 2500
 # Needs g++ and Eigen, plus MeshLab (meshlabserver), Xvfb and, optionally, OpenMesh's apps:
 #   apt-get install -y meshlab xvfb libopenmesh-apps
@@ -21,7 +21,7 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/../.." && pwd)
-data=${1:-$root/../shared/data/abc}
+data=${1:-${QLOSS_SHARED:?give DATA_DIR or set QLOSS_SHARED}/data/abc}
 target=${2:-2500}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -30,7 +30,8 @@ driver=${SIMPLIFY_MESH:-}
 if [[ -z $driver ]]; then
   driver=$work/simplify_mesh
   g++ -O2 -march=native -std=c++20 -fopenmp -DEIGEN_DONT_PARALLELIZE -I/usr/include/eigen3 \
-    -I"$root" "$root"/geometry/*.cpp "$root"/core/rng.cpp "$root/tools/scripts/simplify_mesh.cpp" \
+    -I"$root" "$root"/geometry/*.cpp "$root"/core/rng.cpp "$root"/core/io/file_bytes.cpp "$root"/core/io/atomic_file.cpp \
+    "$root/tools/scripts/simplify_mesh.cpp" \
     -o "$driver"
 fi
 

@@ -1,6 +1,6 @@
 // evaluate.h: the paper's metrics (Table 1) and a few more, per shape and over a split.
 //
-// For input mesh (V, F), normalised into the unit sphere, and its reconstruction (tools/trained_model.h):
+// For input mesh (V, F), normalised into the unit sphere, and its reconstruction (tools/train/trained_model.h):
 //   chamfer_x1e3  Chamfer distance × 10³: mean over input vertices of the squared distance to the
 //                 nearest output point, plus mean over output points of the squared distance to the
 //                 nearest input vertex (AtlasNet's convention, squared distances, 2500 points each)

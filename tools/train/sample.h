@@ -2,7 +2,7 @@
 //
 // A sample is one connected mesh component, simplified to exactly N vertices (2500 by default) and
 // normalised into the unit sphere (geometry/normalize_unit_sphere.h). It is stored as a safetensors
-// file (core/safetensors.h: checksummed, written atomically) with
+// file (core/io/safetensors.h: checksummed, written atomically) with
 //   "vertices"  F32 (N, 3)   positions
 //   "faces"     I64 (F, 3)   0-based triangles
 // and metadata "format" = "qloss-sample-1", "source" (the input file), "component" (its index there),

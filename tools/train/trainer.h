@@ -10,7 +10,7 @@
 // and test loss per term — identical for identical runs), timing.csv (seconds per epoch, which
 // are not), last.safetensors and best.safetensors (lowest test loss; train loss without a test set).
 //
-// Crash safety: every file is written atomically (core/atomic_file.h): config.json and a first
+// Crash safety: every file is written atomically (core/io/atomic_file.h): config.json and a first
 // last.safetensors before the first step; at the end of an epoch metrics.csv and timing.csv, then
 // best.safetensors, then last.safetensors. Killed at any moment, a run continues with --resume from
 // its last.safetensors, metrics.csv and timing.csv cut back to that checkpoint's epoch, and ends
