@@ -26,9 +26,10 @@ void update_slot(AutoEncoder& model, Adam& opt, size_t slot, const std::string& 
   s.param.zero_grad();
 }
 
-// checked_loss, timed as the step's "loss" stage.
-LossValues loss_step(const Tensor& Y, const LossTargets& t, const LossWeights& weights, Reduction reduction,
-                     const std::string& where, std::optional<Reduction> l1_reduction) {
+// checked_loss, timed as the step's "loss" stage; --inject-nan loss plants its NaN in Y first.
+LossValues loss_step(Tensor Y, const LossTargets& t, const LossWeights& weights, Reduction reduction,
+                     const std::string& where, std::optional<Reduction> l1_reduction, InjectNan inject) {
+  if (inject == InjectNan::Loss) Y.data()[0] = NAN;
   StageTimer timer("loss");
   return checked_loss(Y, t, weights, reduction, where, l1_reduction);
 }
@@ -72,11 +73,10 @@ LossValues checked_loss(const Tensor& Y, const LossTargets& t, const LossWeights
 LossValues train_step(AutoEncoder& model, Adam& opt, const LossTargets& t, Rng& uv, const LossWeights& weights,
                       Reduction reduction, const std::string& where, InjectNan inject,
                       std::optional<Reduction> l1_reduction, Update update) {
-  Tensor Y = model.forward(t.points, &uv);                                      // forward
-  if (inject == InjectNan::Loss) Y.data()[0] = NAN;
-  LossValues v = loss_step(Y, t, weights, reduction, where, l1_reduction);     // loss
-  backward_step(model, opt, v.total, update, where, inject);                    // backward
-  update_step(model, opt, update, where, inject);                               // update
+  Tensor Y = model.forward(t.points, &uv);                                        // forward
+  LossValues v = loss_step(Y, t, weights, reduction, where, l1_reduction, inject);  // loss
+  backward_step(model, opt, v.total, update, where, inject);                      // backward
+  update_step(model, opt, update, where, inject);                                 // update
   return v;
 }
 
