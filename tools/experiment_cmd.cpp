@@ -1,4 +1,4 @@
-// experiment_cmd.cpp: `qloss experiment table1` — flags into ExperimentOptions (tools/experiment.h).
+// experiment_cmd.cpp: `qloss experiment table1` — flags into ExperimentOptions (tools/experiment/experiment.h).
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -7,8 +7,8 @@
 #include "core/parallel.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
-#include "tools/experiment.h"
-#include "tools/prep_pipeline.h"
+#include "tools/experiment/experiment.h"
+#include "tools/prep/prep_pipeline.h"
 
 namespace qloss {
 

@@ -1,15 +1,15 @@
 // prep.cpp: `qloss prep` — turn CAD meshes (or generated parts) into a training dataset folder.
 //
-// The flags become PrepOptions and the sources of tools/prep_pipeline.h, which does the work; this
+// The flags become PrepOptions and the sources of tools/prep/prep_pipeline.h, which does the work; this
 // file prints the closing summary and chooses the exit code.
 #include <cstdio>
 #include <limits>
 
-#include "core/folder_lock.h"
+#include "core/io/folder_lock.h"
 #include "core/parallel.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
-#include "tools/prep_pipeline.h"
+#include "tools/prep/prep_pipeline.h"
 
 namespace qloss {
 

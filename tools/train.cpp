@@ -4,12 +4,12 @@
 #include <optional>
 
 #include "core/error.h"
-#include "core/folder_lock.h"
+#include "core/io/folder_lock.h"
 #include "core/parallel.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
-#include "tools/sample.h"
-#include "tools/trainer.h"
+#include "tools/train/sample.h"
+#include "tools/train/trainer.h"
 
 namespace qloss {
 
@@ -155,7 +155,7 @@ static int train_command(int argc, char** argv) {
   }
   bool resume = a.has("resume");
   TrainConfig c;
-  std::optional<FolderLock> lock;  // the run folder's, held until training ends (core/folder_lock.h)
+  std::optional<FolderLock> lock;  // the run folder's, held until training ends (core/io/folder_lock.h)
   // Every flag is read before anything is checked or touched, so a misspelt one is reported first.
   std::string dir;
   int64_t epochs = -1;

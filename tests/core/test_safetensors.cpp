@@ -11,8 +11,9 @@
 #include <vector>
 
 #include "core/error.h"
-#include "core/json.h"
-#include "core/safetensors.h"
+#include "core/io/crc32.h"
+#include "core/io/json.h"
+#include "core/io/safetensors.h"
 #include "tests/test_util.h"
 
 using qloss::ArrayView;

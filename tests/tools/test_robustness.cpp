@@ -1,7 +1,7 @@
 // test_robustness.cpp: what must survive a crash, a numerical fault or bad input (issue #6).
 //
 // The `qloss` binary (QLOSS_BINARY) is killed with SIGKILL at chosen points through the test-only
-// QLOSS_TEST_CRASH=K:B of core/atomic_file.h — including in the middle of a checkpoint and between
+// QLOSS_TEST_CRASH=K:B of core/io/atomic_file.h — including in the middle of a checkpoint and between
 // a complete temporary file and its rename — and resumed: every checkpoint must load at every
 // moment, and the resumed run must end with the bytes of a run never interrupted. An interrupted
 // `qloss prep` run again must skip what is complete and remake the rest, and give the bytes of a
@@ -19,13 +19,13 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "core/safetensors.h"
+#include "core/io/safetensors.h"
 #include "geometry/write_obj.h"
 #include "nn/autoencoder.h"
 #include "tests/tools/run_qloss.h"
 #include "tests/tools/tiny_dataset.h"
-#include "tools/prep_pipeline.h"
-#include "tools/trainer.h"
+#include "tools/prep/prep_pipeline.h"
+#include "tools/train/trainer.h"
 
 namespace qloss::test {
 

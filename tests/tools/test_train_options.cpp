@@ -16,7 +16,7 @@
 #include "nn/layers.h"
 #include "nn/update_bn.h"
 #include "tests/tools/tiny_dataset.h"
-#include "tools/trainer.h"
+#include "tools/train/trainer.h"
 
 namespace qloss::test {
 
