@@ -15,6 +15,7 @@ add_library(qloss_core STATIC
   tensor.cpp
   autograd.cpp
   elementwise.cpp
+  gemm.cpp
   matmul.cpp
   reduce.cpp
   shape_ops.cpp

@@ -15,7 +15,7 @@ bool grad_enabled() { return g_grad_enabled; }
 NoGradGuard::NoGradGuard() : previous_(g_grad_enabled) { g_grad_enabled = false; }
 NoGradGuard::~NoGradGuard() { g_grad_enabled = previous_; }
 
-void record(Tensor& out, const char* op, std::vector<Tensor> inputs,
+void record(Tensor& out, Op op, std::vector<Tensor> inputs,
             std::function<void(TensorImpl& out)> backward) {
   if (!g_grad_enabled) return;
   bool any = false;

@@ -1,12 +1,14 @@
 // autograd.h: grad mode, recording ops on the tape, and the helpers every backward uses.
 //
-// An op is written as (STYLE habit 4):
+// An op is written as:
 //   Tensor relu(const Tensor& x) {
 //     Tensor y = empty_like_shape(x.shape());
 //     ... forward into y ...
-//     record(y, "relu", {x}, [x](TensorImpl& y) { ... accumulate into grad_or_null(x) ... });
+//     record(y, Op::relu, {x}, [x](TensorImpl& y) { ... accumulate into grad_or_null(x) ... });
 //     return y;
 //   }
+// The Op comes from the one list of ops (core/op_list.h); a fused op's closure only calls its
+// named *_backward function with the state it saved.
 // record() attaches the closure only when grad mode is on and some input requires grad, so no-grad
 // work (evaluation, kNN) builds no graph at all. A closure captures its inputs by value (handles)
 // and must never capture its output (that would be a reference cycle): the output is passed in.
@@ -33,7 +35,7 @@ class NoGradGuard {
 };
 
 // Attach the backward of op `op` to `out` if grad mode is on and any input requires grad.
-void record(Tensor& out, const char* op, std::vector<Tensor> inputs,
+void record(Tensor& out, Op op, std::vector<Tensor> inputs,
             std::function<void(TensorImpl& out)> backward);
 
 // The gradient buffer of an input inside a backward closure, or nullptr when that input does not

@@ -85,8 +85,8 @@ static void reduce_broadcast(const float* g, const Strided& s, float* gin) {
 
 // One broadcasting binary op: y = f(a, b); dL/da = da(g, a, b); dL/db = db(g, a, b).
 template <class F, class DA, class DB>
-static Tensor binary_op(const char* name, const Tensor& a, const Tensor& b, F f, DA da, DB db) {
-  const Shape out_shape = broadcast_shape(a.shape(), b.shape(), name);
+static Tensor binary_op(Op op, const Tensor& a, const Tensor& b, F f, DA da, DB db) {
+  const Shape out_shape = broadcast_shape(a.shape(), b.shape(), op_name(op));
   Tensor y = empty_like_shape(out_shape);
   const Strided sa(out_shape, a.shape()), sb(out_shape, b.shape());
   const float *pa = a.data(), *pb = b.data();
@@ -94,7 +94,7 @@ static Tensor binary_op(const char* name, const Tensor& a, const Tensor& b, F f,
   parallel_for(y.numel(), kGrain, [&](int64_t begin, int64_t end) {
     for (int64_t o = begin; o < end; ++o) py[o] = f(pa[sa.offset(o)], pb[sb.offset(o)]);
   });
-  record(y, name, {a, b}, [a, b, sa, sb, da, db](TensorImpl& out) {
+  record(y, op, {a, b}, [a, b, sa, sb, da, db](TensorImpl& out) {
     const float *g = out.grad.data(), *pa = a.data(), *pb = b.data();
     const int64_t n = int64_t(out.data.size());
     auto push = [&](const Tensor& in, const Strided& s, auto d) {
@@ -118,36 +118,36 @@ static Tensor binary_op(const char* name, const Tensor& a, const Tensor& b, F f,
 }
 
 Tensor add(const Tensor& a, const Tensor& b) {
-  return binary_op("add", a, b, [](float x, float y) { return x + y; },
+  return binary_op(Op::add, a, b, [](float x, float y) { return x + y; },
                    [](float g, float, float) { return g; }, [](float g, float, float) { return g; });
 }
 
 Tensor sub(const Tensor& a, const Tensor& b) {
-  return binary_op("sub", a, b, [](float x, float y) { return x - y; },
+  return binary_op(Op::sub, a, b, [](float x, float y) { return x - y; },
                    [](float g, float, float) { return g; }, [](float g, float, float) { return -g; });
 }
 
 Tensor mul(const Tensor& a, const Tensor& b) {
-  return binary_op("mul", a, b, [](float x, float y) { return x * y; },
+  return binary_op(Op::mul, a, b, [](float x, float y) { return x * y; },
                    [](float g, float, float y) { return g * y; }, [](float g, float x, float) { return g * x; });
 }
 
 Tensor div(const Tensor& a, const Tensor& b) {
-  return binary_op("div", a, b, [](float x, float y) { return x / y; },
+  return binary_op(Op::div, a, b, [](float x, float y) { return x / y; },
                    [](float g, float, float y) { return g / y; },
                    [](float g, float x, float y) { return -g * x / (y * y); });
 }
 
 // One pointwise op: y = f(x); dL/dx = g * dydx(x, y). The backward reads y from the output.
 template <class F, class D>
-static Tensor unary_op(const char* name, const Tensor& x, F f, D dydx) {
+static Tensor unary_op(Op op, const Tensor& x, F f, D dydx) {
   Tensor y = empty_like_shape(x.shape());
   const float* px = x.data();
   float* py = y.data();
   parallel_for(x.numel(), kGrain, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) py[i] = f(px[i]);
   });
-  record(y, name, {x}, [x, dydx](TensorImpl& out) {
+  record(y, op, {x}, [x, dydx](TensorImpl& out) {
     float* gx = grad_or_null(x);
     const float *g = out.grad.data(), *px = x.data(), *py = out.data.data();
     parallel_for(x.numel(), kGrain, [&](int64_t begin, int64_t end) {
@@ -158,46 +158,46 @@ static Tensor unary_op(const char* name, const Tensor& x, F f, D dydx) {
 }
 
 Tensor add_scalar(const Tensor& x, float s) {
-  return unary_op("add_scalar", x, [s](float v) { return v + s; }, [](float, float) { return 1.0f; });
+  return unary_op(Op::add_scalar, x, [s](float v) { return v + s; }, [](float, float) { return 1.0f; });
 }
 
 Tensor mul_scalar(const Tensor& x, float s) {
-  return unary_op("mul_scalar", x, [s](float v) { return v * s; }, [s](float, float) { return s; });
+  return unary_op(Op::mul_scalar, x, [s](float v) { return v * s; }, [s](float, float) { return s; });
 }
 
 // relu'(0) = 0 and leaky_relu'(0) = slope, as PyTorch.
 Tensor relu(const Tensor& x) {
-  return unary_op("relu", x, [](float v) { return v > 0.0f ? v : 0.0f; },
+  return unary_op(Op::relu, x, [](float v) { return v > 0.0f ? v : 0.0f; },
                   [](float v, float) { return v > 0.0f ? 1.0f : 0.0f; });
 }
 
 Tensor leaky_relu(const Tensor& x, float slope) {
-  return unary_op("leaky_relu", x, [slope](float v) { return v > 0.0f ? v : v * slope; },
+  return unary_op(Op::leaky_relu, x, [slope](float v) { return v > 0.0f ? v : v * slope; },
                   [slope](float v, float) { return v > 0.0f ? 1.0f : slope; });
 }
 
 Tensor tanh(const Tensor& x) {
-  return unary_op("tanh", x, [](float v) { return std::tanh(v); }, [](float, float y) { return 1.0f - y * y; });
+  return unary_op(Op::tanh, x, [](float v) { return std::tanh(v); }, [](float, float y) { return 1.0f - y * y; });
 }
 
 Tensor exp(const Tensor& x) {
-  return unary_op("exp", x, [](float v) { return std::exp(v); }, [](float, float y) { return y; });
+  return unary_op(Op::exp, x, [](float v) { return std::exp(v); }, [](float, float y) { return y; });
 }
 
 Tensor log(const Tensor& x) {
-  return unary_op("log", x, [](float v) { return std::log(v); }, [](float v, float) { return 1.0f / v; });
+  return unary_op(Op::log, x, [](float v) { return std::log(v); }, [](float v, float) { return 1.0f / v; });
 }
 
 Tensor sqrt(const Tensor& x) {
-  return unary_op("sqrt", x, [](float v) { return std::sqrt(v); }, [](float, float y) { return 0.5f / y; });
+  return unary_op(Op::sqrt, x, [](float v) { return std::sqrt(v); }, [](float, float y) { return 0.5f / y; });
 }
 
 Tensor square(const Tensor& x) {
-  return unary_op("square", x, [](float v) { return v * v; }, [](float v, float) { return 2.0f * v; });
+  return unary_op(Op::square, x, [](float v) { return v * v; }, [](float v, float) { return 2.0f * v; });
 }
 
 Tensor abs(const Tensor& x) {
-  return unary_op("abs", x, [](float v) { return std::abs(v); },
+  return unary_op(Op::abs, x, [](float v) { return std::abs(v); },
                   [](float v, float) { return v > 0.0f ? 1.0f : (v < 0.0f ? -1.0f : 0.0f); });
 }
 

@@ -6,8 +6,9 @@
 // b starts at X + b * stride_X (stride 0 shares it); with sum_batches C is one matrix receiving the
 // sum over b, in order. C is cut into equal tiles of at most 128 x 256 set by (M, N) alone, one
 // thread per tile, each tile summing its K terms in the same order, so the result does not depend
-// on the thread count. Products are
-// Eigen's (single-threaded inside a tile: EIGEN_DONT_PARALLELIZE).
+// on the thread count. Products are Eigen's (single-threaded inside a tile: EIGEN_DONT_PARALLELIZE).
+// gemm_reference is the same product as a naive loop, the kernel's test oracle
+// (tests/core/test_gemm.cpp); both are in gemm.cpp.
 #pragma once
 #include <cstdint>
 
@@ -23,5 +24,9 @@ struct Gemm {
 
   void run(const float* A, const float* B, float* C) const;
 };
+
+// The same C (+)= op(A) op(B) as g.run(A, B, C) — every field of g honoured — as three plain loops,
+// each element's K terms summed in order in double: slow, obviously right, for tests only.
+void gemm_reference(const Gemm& g, const float* A, const float* B, float* C);
 
 }  // namespace qloss

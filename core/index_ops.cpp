@@ -39,7 +39,7 @@ struct RowGather {
   }
 };
 
-static Tensor run_gather(const char* op, const Tensor& x, const Shape& out_shape, RowGather rg) {
+static Tensor run_gather(Op op, const Tensor& x, const Shape& out_shape, RowGather rg) {
   Tensor y = empty_like_shape(out_shape);
   rg.forward(x.data(), y.data());
   record(y, op, {x}, [x, rg = std::move(rg)](TensorImpl& out) { rg.backward(out.grad.data(), grad_or_null(x)); });
@@ -61,7 +61,7 @@ Tensor index_select(const Tensor& x, int axis, const std::vector<int64_t>& index
     for (int64_t i = 0; i < n; ++i) rg.src[size_t(o * n + i)] = o * s[a] + index[size_t(i)];
   Shape out = s;
   out[a] = n;
-  return run_gather("index_select", x, out, std::move(rg));
+  return run_gather(Op::index_select, x, out, std::move(rg));
 }
 
 Tensor gather(const Tensor& x, int axis, const Indices& index) {
@@ -90,7 +90,7 @@ Tensor gather(const Tensor& x, int axis, const Indices& index) {
     }
     rg.src[size_t(e)] = off;
   }
-  return run_gather("gather", x, is, std::move(rg));
+  return run_gather(Op::gather, x, is, std::move(rg));
 }
 
 }  // namespace qloss

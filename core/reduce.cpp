@@ -34,8 +34,8 @@ static AxisSplit split_axis(const Shape& s, int axis, bool keepdim, const char* 
 }
 
 // y[o, i] = (sum over a of x[o, a, i]) / divisor;  dx[o, a, i] += dy[o, i] / divisor.
-static Tensor sum_axis(const char* op, const Tensor& x, int axis, bool keepdim, double divisor) {
-  const AxisSplit s = split_axis(x.shape(), axis, keepdim, op);
+static Tensor sum_axis(Op op, const Tensor& x, int axis, bool keepdim, double divisor) {
+  const AxisSplit s = split_axis(x.shape(), axis, keepdim, op_name(op));
   Tensor y = empty_like_shape(s.out);
   const float* px = x.data();
   float* py = y.data();
@@ -68,7 +68,7 @@ static Tensor sum_axis(const char* op, const Tensor& x, int axis, bool keepdim, 
 }
 
 // y = (sum of all x) / divisor, from chunk partials added in chunk order.
-static Tensor sum_all(const char* op, const Tensor& x, double divisor) {
+static Tensor sum_all(Op op, const Tensor& x, double divisor) {
   const int64_t n = x.numel();
   std::vector<double> partial(size_t(chunk_count(n, kGrain)), 0.0);
   const float* px = x.data();
@@ -90,18 +90,18 @@ static Tensor sum_all(const char* op, const Tensor& x, double divisor) {
   return y;
 }
 
-Tensor sum(const Tensor& x) { return sum_all("sum", x, 1.0); }
-Tensor sum(const Tensor& x, int axis, bool keepdim) { return sum_axis("sum", x, axis, keepdim, 1.0); }
+Tensor sum(const Tensor& x) { return sum_all(Op::sum, x, 1.0); }
+Tensor sum(const Tensor& x, int axis, bool keepdim) { return sum_axis(Op::sum, x, axis, keepdim, 1.0); }
 
 Tensor mean(const Tensor& x) {
   QLOSS_CHECK(x.numel() > 0, "mean: the tensor of shape ", x.shape().str(), " is empty");
-  return sum_all("mean", x, double(x.numel()));
+  return sum_all(Op::mean, x, double(x.numel()));
 }
 
 Tensor mean(const Tensor& x, int axis, bool keepdim) {
   const int64_t n = x.shape()[normalize_axis(axis, x.rank(), "mean")];
   QLOSS_CHECK(n > 0, "mean: axis ", axis, " of shape ", x.shape().str(), " is empty");
-  return sum_axis("mean", x, axis, keepdim, double(n));
+  return sum_axis(Op::mean, x, axis, keepdim, double(n));
 }
 
 // y[o, i] = max over a of x[o, a, i] (NaN wins, ties -> lowest a);  dx[o, argmax, i] += dy[o, i].
@@ -127,7 +127,7 @@ MaxResult max(const Tensor& x, int axis, bool keepdim) {
     }
   });
   std::vector<int64_t> arg = r.indices.data;
-  record(r.values, "max", {x}, [x, s, arg = std::move(arg)](TensorImpl& out) {
+  record(r.values, Op::max, {x}, [x, s, arg = std::move(arg)](TensorImpl& out) {
     float* gx = grad_or_null(x);
     const float* g = out.grad.data();
     parallel_for(s.outer * s.inner, kGrain, [&](int64_t begin, int64_t end) {

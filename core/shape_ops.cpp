@@ -1,4 +1,4 @@
-// shape_ops.cpp: reshape, permute/transpose, concat and slice — all copy (STYLE habit 3: no views).
+// shape_ops.cpp: reshape, permute/transpose, concat and slice — all copy (a tensor is always contiguous: no views).
 //
 // concat and slice see tensors as (outer, A, inner) around their axis and move blocks of rows;
 // their backwards move the same blocks the other way.
@@ -34,7 +34,7 @@ Tensor reshape(const Tensor& x, std::vector<int64_t> dims) {
   QLOSS_CHECK(s.numel() == x.numel(), "reshape: cannot reshape ", x.shape().str(), " (", x.numel(),
               " elements) to ", dims_str());
   Tensor y = Tensor::from(s, x.values());
-  record(y, "reshape", {x}, [x](TensorImpl& out) {
+  record(y, Op::reshape, {x}, [x](TensorImpl& out) {
     float* gx = grad_or_null(x);
     const float* g = out.grad.data();
     parallel_for(x.numel(), kGrain, [&](int64_t b, int64_t e) {
@@ -77,7 +77,7 @@ Tensor permute(const Tensor& x, const std::vector<int>& dims) {
   parallel_for(y.numel(), kGrain, [&](int64_t b, int64_t e) {
     for (int64_t o = b; o < e; ++o) py[o] = px[src[size_t(o)]];
   });
-  record(y, "permute", {x}, [x, src = std::move(src)](TensorImpl& out) {
+  record(y, Op::permute, {x}, [x, src = std::move(src)](TensorImpl& out) {
     float* gx = grad_or_null(x);  // a permutation: every x element receives exactly one gradient
     const float* g = out.grad.data();
     parallel_for(int64_t(src.size()), kGrain, [&](int64_t b, int64_t e) {
@@ -142,7 +142,7 @@ Tensor concat(const std::vector<Tensor>& xs, int axis) {
     blocks.back().copy(t.data(), y.data(), false);
     at += t.shape()[a];
   }
-  record(y, "concat", xs, [xs, blocks](TensorImpl& out) {
+  record(y, Op::concat, xs, [xs, blocks](TensorImpl& out) {
     for (size_t k = 0; k < xs.size(); ++k) {
       if (float* gx = grad_or_null(xs[k])) {
         blocks[k].reversed().copy(out.grad.data(), gx, true);
@@ -164,7 +164,7 @@ Tensor slice(const Tensor& x, int axis, int64_t begin, int64_t end) {
   Tensor y = empty_like_shape(out);
   const AxisBlock fwd{outer, inner, end - begin, n, begin, end - begin, 0};
   fwd.copy(x.data(), y.data(), false);
-  record(y, "slice", {x}, [x, fwd](TensorImpl& out) {
+  record(y, Op::slice, {x}, [x, fwd](TensorImpl& out) {
     fwd.reversed().copy(out.grad.data(), grad_or_null(x), true);
   });
   return y;

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "core/op_list.h"
+
 namespace qloss {
 
 constexpr int kMaxRank = 4;
@@ -48,7 +50,7 @@ struct TensorImpl;
 
 // The record of one op in the graph: its inputs and how to push the output's gradient into them.
 struct Node {
-  const char* op = "";
+  Op op{};  // which op recorded it (core/op_list.h)
   std::vector<std::shared_ptr<TensorImpl>> inputs;
   std::function<void(TensorImpl& out)> backward;  // reads out.grad, accumulates into inputs' grad
 };

@@ -2,13 +2,17 @@
 //
 // For y = f(inputs) and a fixed random R of y's shape, L = sum(y * R) accumulated in double. The
 // analytic gradient comes from backward(); the numeric one from central differences
-// (L(x + eps) - L(x - eps)) / (2 eps) per input element, under NoGradGuard.
+// (L(x + eps) - L(x - eps)) / (2 eps) per input element, under NoGradGuard. Given the Op a check is
+// about (core/op_list.h), the graph of y must hold a node of that op: a gradcheck table row cannot
+// check some other op by mistake.
 #pragma once
 #include <doctest/doctest.h>
 
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "core/autograd.h"
@@ -50,6 +54,31 @@ inline double weighted_sum(const Tensor& y, const std::vector<float>& R) {
   return acc;
 }
 
+// Whether the graph that produced y holds a node recorded as `op`.
+inline bool graph_has_op(const Tensor& y, Op op) {
+  std::vector<const TensorImpl*> todo{y.impl()};
+  std::unordered_set<const TensorImpl*> seen;
+  while (!todo.empty()) {
+    const TensorImpl* t = todo.back();
+    todo.pop_back();
+    if (!t->node || !seen.insert(t).second) continue;
+    if (t->node->op == op) return true;
+    for (const auto& in : t->node->inputs) todo.push_back(in.get());
+  }
+  return false;
+}
+
+// The rows of one layer's gradcheck table name these ops; every op of `layer` must be among them.
+inline void check_every_op_has_a_row(OpLayer layer, const std::vector<Op>& covered) {
+  for (int i = 0; i < kOpCount; ++i) {
+    const Op op = Op(i);
+    if (op_layer(op) != layer) continue;
+    bool found = false;
+    for (Op c : covered) found = found || c == op;
+    CHECK_MESSAGE(found, "op '", op_name(op), "' has no gradcheck row");
+  }
+}
+
 struct GradError {
   double worst = 0.0;  // largest |numeric - analytic| / (atol + rtol |analytic|): > 1 fails
   size_t input = 0;
@@ -58,11 +87,13 @@ struct GradError {
 };
 
 // Compares analytic and numeric gradients of every input that requires grad.
+// With `op`, the graph of y must hold that op.
 inline GradError gradcheck_error(const OpFn& f, std::vector<Tensor> inputs, uint64_t seed, float eps = 1e-2f,
-                                 double atol = 2e-3, double rtol = 1e-2) {
+                                 double atol = 2e-3, double rtol = 1e-2, std::optional<Op> op = std::nullopt) {
   Rng rng(seed, 7);
   for (Tensor& t : inputs) t.zero_grad();
   Tensor y = f(inputs);
+  if (op) REQUIRE_MESSAGE(graph_has_op(y, *op), "the checked function does not record op '", op_name(*op), "'");
   std::vector<float> R(size_t(y.numel()));
   for (float& r : R) r = rng.normal();
   y.backward(Tensor::from(y.shape(), R));
@@ -89,8 +120,8 @@ inline GradError gradcheck_error(const OpFn& f, std::vector<Tensor> inputs, uint
 
 // gradcheck_error() that fails the current test case with the worst element named.
 inline void gradcheck(const OpFn& f, std::vector<Tensor> inputs, uint64_t seed, float eps = 1e-2f,
-                      double atol = 2e-3, double rtol = 1e-2) {
-  const GradError e = gradcheck_error(f, std::move(inputs), seed, eps, atol, rtol);
+                      double atol = 2e-3, double rtol = 1e-2, std::optional<Op> op = std::nullopt) {
+  const GradError e = gradcheck_error(f, std::move(inputs), seed, eps, atol, rtol, op);
   CHECK_MESSAGE(e.worst <= 1.0, "input ", e.input, " element ", e.element, ": numeric ", e.numeric, " analytic ",
                 e.analytic);
 }

@@ -1,0 +1,100 @@
+// test_gemm.cpp: Gemm::run against gemm_reference (core/gemm.h) over odd shapes, both transposes,
+// leading dimensions, batches (strided, shared, summed), accumulate on and off, at 1 and 2 threads
+// — and the two thread counts give the same bits.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/gemm.h"
+#include "core/parallel.h"
+#include "core/rng.h"
+
+namespace qloss::test {
+
+static std::vector<float> uniform_values(int64_t n, Rng& rng) {
+  std::vector<float> v(static_cast<size_t>(n));
+  for (float& x : v) x = rng.uniform(-1.0f, 1.0f);
+  return v;
+}
+
+// Elements one operand of g spans: rows x (leading dimension) per batch, batches at `stride` apart.
+static int64_t extent(int64_t rows, int64_t cols, int64_t ld, int64_t batches, int64_t stride) {
+  return (batches - 1) * stride + (rows - 1) * (ld ? ld : cols) + cols;
+}
+
+// Runs g with kernel and reference on the same random operands (and the same initial C), and
+// returns the kernel's C after checking it against the reference's within K-scaled rounding.
+static std::vector<float> check_against_reference(const Gemm& g, uint64_t seed) {
+  CAPTURE(g.M);
+  CAPTURE(g.N);
+  CAPTURE(g.K);
+  CAPTURE(g.trans_a);
+  CAPTURE(g.trans_b);
+  CAPTURE(g.batches);
+  CAPTURE(g.sum_batches);
+  CAPTURE(g.accumulate);
+  Rng rng(seed, 11);
+  const int64_t ra = g.trans_a ? g.K : g.M, ca = g.trans_a ? g.M : g.K, rb = g.trans_b ? g.N : g.K,
+                cb = g.trans_b ? g.K : g.N;
+  const std::vector<float> A = uniform_values(extent(ra, ca, g.lda, g.batches, g.stride_a), rng),
+                           B = uniform_values(extent(rb, cb, g.ldb, g.batches, g.stride_b), rng);
+  const int64_t cbatches = g.sum_batches ? 1 : g.batches;
+  const std::vector<float> C0 = uniform_values(extent(g.M, g.N, g.ldc, cbatches, g.stride_c), rng);
+  std::vector<float> fast = C0, slow = C0;
+  g.run(A.data(), B.data(), fast.data());
+  gemm_reference(g, A.data(), B.data(), slow.data());
+  const double tol = 1e-6 * double(g.K * (g.sum_batches ? g.batches : 1) + 1);
+  double worst = 0.0;
+  for (size_t i = 0; i < fast.size(); ++i) worst = std::max(worst, std::abs(double(fast[i]) - double(slow[i])));
+  CHECK(worst <= tol);
+  return fast;
+}
+
+static std::vector<Gemm> cases() {
+  std::vector<Gemm> out;
+  for (const int64_t M : {1, 7, 130})
+    for (const int64_t N : {1, 17, 300})
+      for (const int64_t K : {1, 5, 33})
+        for (const bool ta : {false, true})
+          for (const bool tb : {false, true}) out.push_back({.trans_a = ta, .trans_b = tb, .M = M, .N = N, .K = K});
+  // Accumulate off: C's old values are ignored.
+  out.push_back({.trans_b = true, .M = 129, .N = 257, .K = 9, .accumulate = false});
+  // Leading dimensions: blocks of wider matrices, used in place (patch_input's W + 2).
+  out.push_back({.M = 6, .N = 5, .K = 4, .lda = 7, .ldb = 9, .ldc = 8});
+  out.push_back({.trans_a = true, .trans_b = true, .M = 3, .N = 11, .K = 6, .lda = 5, .ldb = 10, .ldc = 12});
+  // Batches: strided, a shared operand (stride 0), and summed into one C.
+  out.push_back({.M = 9, .N = 13, .K = 7, .batches = 3, .stride_a = 63, .stride_b = 91, .stride_c = 117});
+  out.push_back({.M = 9, .N = 13, .K = 7, .batches = 4, .stride_a = 0, .stride_b = 91, .stride_c = 117,
+                 .accumulate = false});
+  out.push_back({.trans_b = true, .M = 5, .N = 6, .K = 300, .batches = 3, .stride_a = 1500, .stride_b = 1800,
+                 .sum_batches = true});
+  out.push_back({.trans_a = true, .M = 140, .N = 270, .K = 3, .batches = 2, .stride_a = 420, .stride_b = 810,
+                 .sum_batches = true, .accumulate = false});
+  return out;
+}
+
+TEST_CASE("gemm: Gemm::run equals the naive reference, at 1 and 2 threads bit for bit") {
+  const int before = num_threads();
+  uint64_t seed = 1;
+  for (const Gemm& g : cases()) {
+    set_num_threads(1);
+    const std::vector<float> one = check_against_reference(g, seed);
+    set_num_threads(2);
+    const std::vector<float> two = check_against_reference(g, seed);
+    CHECK(one == two);
+    ++seed;
+  }
+  set_num_threads(before);
+}
+
+TEST_CASE("gemm: the reference itself is a product (a 2 x 2 by hand)") {
+  const float A[] = {1, 2, 3, 4}, B[] = {5, 6, 7, 8};
+  float C[] = {1, 1, 1, 1};
+  gemm_reference({.M = 2, .N = 2, .K = 2}, A, B, C);  // accumulate: C = 1 + A B
+  CHECK(std::vector<float>(C, C + 4) == std::vector<float>{20, 23, 44, 51});
+  gemm_reference({.trans_a = true, .M = 2, .N = 2, .K = 2, .accumulate = false}, A, B, C);  // Aᵀ B
+  CHECK(std::vector<float>(C, C + 4) == std::vector<float>{26, 30, 38, 44});
+}
+
+}  // namespace qloss::test
