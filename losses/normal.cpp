@@ -43,7 +43,7 @@ Tensor normal_error(const Tensor& S, const Tensor& X, const Tensor& normals, con
       for (int i = 0; i < 3; ++i) de[size_t(bt * 3 + i)] = float(d[i]);
     }
   });
-  record(e, "normal_error", {S}, [S, de = std::move(de)](TensorImpl& out) {
+  record(e, Op::normal_error, {S}, [S, de = std::move(de)](TensorImpl& out) {
     float* gs = grad_or_null(S);
     const float* g = out.grad.data();
     parallel_for(int64_t(out.grad.size()), 4096, [&](int64_t begin, int64_t end) {

@@ -26,7 +26,7 @@ Tensor quadric_error(const Tensor& S, const Tensor& Q) {
       pe[t] = float(acc);
     }
   });
-  record(e, "quadric_error", {S, Q}, [S, Q](TensorImpl& out) {
+  record(e, Op::quadric_error, {S, Q}, [S, Q](TensorImpl& out) {
     float* gs = grad_or_null(S);
     const float *g = out.grad.data(), *s = S.data(), *q = Q.data();
     parallel_for(int64_t(out.grad.size()), 4096, [&](int64_t begin, int64_t end) {

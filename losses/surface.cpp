@@ -36,7 +36,7 @@ Tensor surface_error(const Tensor& S, const Tensor& X, const std::vector<MeshTop
       for (int k = 0; k < 3; ++k) closest[size_t(bt * 3 + k)] = float(best.point[k]);
     }
   });
-  record(e, "surface_error", {S}, [S, closest = std::move(closest)](TensorImpl& out) {
+  record(e, Op::surface_error, {S}, [S, closest = std::move(closest)](TensorImpl& out) {
     float* gs = grad_or_null(S);
     const float *g = out.grad.data(), *s = S.data();
     parallel_for(int64_t(out.grad.size()), 4096, [&](int64_t begin, int64_t end) {

@@ -2,10 +2,10 @@
 #include "nn/adam.h"
 
 #include <cmath>
-#include <cstring>
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "nn/finite.h"
 
 namespace qloss {
 
@@ -30,7 +30,7 @@ struct AdamConsts {
 };
 
 // One chunk of the update; returns nonzero when a gradient or an updated parameter is NaN or ±Inf
-// (exponent all ones). Straight-line and restrict-qualified so that the compiler vectorises it;
+// (non_finite_bit, finite.h). Straight-line and restrict-qualified so that the compiler vectorises it;
 // the operations and their order are those of the formula in adam.h, so every lane rounds exactly
 // as the scalar loop would (no contraction: the build is ISO C++, -ffp-contract=off).
 template <bool kDecay>
@@ -44,10 +44,7 @@ uint32_t adam_chunk(float* __restrict p, float* __restrict m, float* __restrict 
     const float denom = std::sqrt(vi) / c.bc2s + c.eps;
     const float pi = p[i] + c.neg_step * mi / denom;
     m[i] = mi, v[i] = vi, p[i] = pi;
-    uint32_t gb, pb;
-    std::memcpy(&gb, g + i, sizeof gb);
-    std::memcpy(&pb, &pi, sizeof pb);
-    flag |= uint32_t((gb & 0x7f800000u) == 0x7f800000u) | uint32_t((pb & 0x7f800000u) == 0x7f800000u);
+    flag |= non_finite_bit(g[i]) | non_finite_bit(pi);
   }
   return flag;
 }

@@ -10,38 +10,37 @@
 #include "core/gemm.h"
 #include "core/parallel.h"
 #include "core/profile.h"
-#include "nn/bn_kernels.h"
-#include "nn/bn_relu_conv.h"
 #include "core/ops.h"
+#include "nn/bn_kernels.h"
 
 namespace qloss {
 
-PointGenCon::PointGenCon(int64_t c)
-    : conv1(c, c), conv2(c, c / 2), conv3(c / 2, c / 4), conv4(c / 4, 3), bn1(c), bn2(c / 2), bn3(c / 4) {
-  register_module("conv1", conv1);
-  register_module("conv2", conv2);
-  register_module("conv3", conv3);
-  register_module("conv4", conv4);
-  register_module("bn1", bn1);
-  register_module("bn2", bn2);
-  register_module("bn3", bn3);
+PointGenCon::PointGenCon(int64_t c) : input(c, c), hidden1(c, c / 2), hidden2(c / 2, c / 4), hidden3(c / 4, 3) {
+  register_module("conv1", input.conv);
+  register_module("conv2", hidden1.conv);
+  register_module("conv3", hidden2.conv);
+  register_module("conv4", hidden3.conv);
+  register_module("bn1", hidden1.bn);
+  register_module("bn2", hidden2.bn);
+  register_module("bn3", hidden3.bn);
 }
 
-// h (1, C, P) = W [uv; z_b] + bias for column b M + m, computed as W_uv uv + (W_z z_b + bias): W_z z
-// once per shape instead of once per point (exact up to rounding; M times fewer FLOPs).
-//   dW_uv = dh uvᵀ,  s_b = Σ_m dh_b,  dW_z = Σ_b s_b z_bᵀ,  dz_b = W_zᵀ s_b,  dbias = Σ_b s_b
-Tensor patch_input(const Tensor& uv, const Tensor& z, const Conv1d& conv) {
-  const int64_t B = z.size(0), L = z.size(1), P = uv.size(2), C = conv.out_channels, Cin = conv.in_channels;
-  QLOSS_CHECK(uv.rank() == 3 && uv.size(0) == 1 && uv.size(1) == 2 && z.rank() == 2 && Cin == L + 2 && P % B == 0,
-              "patch_input: uv ", uv.shape().str(), " and latent ", z.shape().str(), " do not fit a conv of ", Cin,
-              " input channels");
-  const int64_t M = P / B;
-  const float *W = conv.weight.data(), *U = uv.data();
+// ---- patch_input: uv (1, 2, P), z (B, L) -> h (1, C, P), P = B M, conv (C, L + 2, 1).
+
+// What the backward needs: the inputs and the conv's parameters (bias may be undefined).
+struct PatchInputSaved {
+  Tensor uv, z, weight, bias;
+  int64_t B, L, P, C, Cin, M;
+};
+
+// Forward: h (1, C, P) = W [uv; z_b] + bias for column b M + m, computed as W_uv uv + (W_z z_b +
+// bias): W_z z once per shape instead of once per point (exact up to rounding; M times fewer FLOPs).
+static void patch_input_forward(const PatchInputSaved& s, float* H) {
+  const int64_t B = s.B, L = s.L, P = s.P, C = s.C, Cin = s.Cin, M = s.M;
+  const float *W = s.weight.data(), *U = s.uv.data();
   std::vector<float> zc(size_t(B * C));  // z_b W_zᵀ (+ bias)
-  Gemm{.trans_b = true, .M = B, .N = C, .K = L, .ldb = Cin, .accumulate = false}.run(z.data(), W + 2, zc.data());
-  Tensor h = empty_like_shape({1, C, P});
-  float* H = h.data();
-  const float* bias = conv.bias.defined() ? conv.bias.data() : nullptr;
+  Gemm{.trans_b = true, .M = B, .N = C, .K = L, .ldb = Cin, .accumulate = false}.run(s.z.data(), W + 2, zc.data());
+  const float* bias = s.bias.defined() ? s.bias.data() : nullptr;
   parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
     for (int64_t c = c0; c < c1; ++c)
       for (int64_t b = 0; b < B; ++b) {
@@ -49,47 +48,71 @@ Tensor patch_input(const Tensor& uv, const Tensor& z, const Conv1d& conv) {
         for (int64_t m = b * M; m < (b + 1) * M; ++m) H[c * P + m] = W[c * Cin] * U[m] + W[c * Cin + 1] * U[P + m] + zb;
       }
   });
+}
+
+// Backward, with g = dL/dh (1, C, P); gradients accumulate and may be null:
+//   dW_uv = g uvᵀ,  s_b = Σ_m g_b,  dW_z = Σ_b s_b z_bᵀ,  dz_b = W_zᵀ s_b,  dbias = Σ_b s_b,  duv = W_uvᵀ g
+static void patch_input_backward(const PatchInputSaved& sv, const float* g, float* guv, float* gz, float* gw,
+                                 float* gb) {
+  const int64_t B = sv.B, L = sv.L, P = sv.P, C = sv.C, Cin = sv.Cin, M = sv.M;
+  const float *W = sv.weight.data(), *U = sv.uv.data();
+  std::vector<float> s(size_t(B * C));  // s_b = Σ_m dh_b, (B, C)
+  parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      double du = 0.0, dv = 0.0, sum = 0.0;
+      for (int64_t bb = 0; bb < B; ++bb) {  // Σ_m dh, Σ_m dh u, Σ_m dh v over shape bb's points
+        const float *gb_ = g + c * P + bb * M, *u = U + bb * M, *v = U + P + bb * M;
+        const std::array<double, 3> t = lane_sums<3>(1, M, [&](int64_t, int64_t m) {
+          const double gc = gb_[m];
+          return std::array<double, 3>{gc, gc * u[m], gc * v[m]};
+        });
+        s[size_t(bb * C + c)] = float(t[0]);
+        sum += t[0];
+        du += t[1];
+        dv += t[2];
+      }
+      if (gw) gw[c * Cin] += float(du), gw[c * Cin + 1] += float(dv);
+      if (gb) gb[c] += float(sum);
+    }
+  });
+  if (gw) Gemm{.trans_a = true, .M = C, .N = L, .K = B, .ldc = Cin}.run(s.data(), sv.z.data(), gw + 2);
+  if (gz) Gemm{.M = B, .N = L, .K = C, .ldb = Cin}.run(s.data(), W + 2, gz);
+  if (guv)
+    for (int64_t t = 0; t < 2; ++t)
+      for (int64_t c = 0; c < C; ++c)
+        for (int64_t m = 0; m < P; ++m) guv[t * P + m] += W[c * Cin + t] * g[c * P + m];
+}
+
+Tensor patch_input(const Tensor& uv, const Tensor& z, const Conv1d& conv) {
+  const int64_t B = z.size(0), L = z.size(1), P = uv.size(2), C = conv.out_channels, Cin = conv.in_channels;
+  QLOSS_CHECK(uv.rank() == 3 && uv.size(0) == 1 && uv.size(1) == 2 && z.rank() == 2 && Cin == L + 2 && P % B == 0,
+              "patch_input: uv ", uv.shape().str(), " and latent ", z.shape().str(), " do not fit a conv of ", Cin,
+              " input channels");
+  const PatchInputSaved saved{uv, z, conv.weight, conv.bias, B, L, P, C, Cin, P / B};
+  Tensor h = empty_like_shape({1, C, P});
+  patch_input_forward(saved, h.data());
   std::vector<Tensor> inputs{uv, z, conv.weight};
   if (conv.bias.defined()) inputs.push_back(conv.bias);
-  const Tensor weight = conv.weight, b = conv.bias;
-  record(h, "patch_input", inputs, [uv, z, weight, b, B, L, P, C, Cin, M](TensorImpl& out) {
-    const float *g = out.grad.data(), *W = weight.data(), *U = uv.data();
-    float *gw = grad_or_null(weight), *gz = grad_or_null(z), *guv = grad_or_null(uv);
-    float* gb = b.defined() ? grad_or_null(b) : nullptr;
-    std::vector<float> s(size_t(B * C));  // s_b = Σ_m dh_b, (B, C)
-    parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
-      for (int64_t c = c0; c < c1; ++c) {
-        double du = 0.0, dv = 0.0, sum = 0.0;
-        for (int64_t bb = 0; bb < B; ++bb) {  // Σ_m dh, Σ_m dh u, Σ_m dh v over shape bb's points
-          const float *gb_ = g + c * P + bb * M, *u = U + bb * M, *v = U + P + bb * M;
-          const std::array<double, 3> t = lane_sums<3>(1, M, [&](int64_t, int64_t m) {
-            const double gc = gb_[m];
-            return std::array<double, 3>{gc, gc * u[m], gc * v[m]};
-          });
-          s[size_t(bb * C + c)] = float(t[0]);
-          sum += t[0];
-          du += t[1];
-          dv += t[2];
-        }
-        if (gw) gw[c * Cin] += float(du), gw[c * Cin + 1] += float(dv);
-        if (gb) gb[c] += float(sum);
-      }
-    });
-    if (gw) Gemm{.trans_a = true, .M = C, .N = L, .K = B, .ldc = Cin}.run(s.data(), z.data(), gw + 2);
-    if (gz) Gemm{.M = B, .N = L, .K = C, .ldb = Cin}.run(s.data(), W + 2, gz);
-    if (guv)
-      for (int64_t t = 0; t < 2; ++t)
-        for (int64_t c = 0; c < C; ++c)
-          for (int64_t m = 0; m < P; ++m) guv[t * P + m] += W[c * Cin + t] * g[c * P + m];
+  record(h, Op::patch_input, inputs, [s = saved](TensorImpl& out) {
+    patch_input_backward(s, out.grad.data(), grad_or_null(s.uv), grad_or_null(s.z), grad_or_null(s.weight),
+                         s.bias.defined() ? grad_or_null(s.bias) : nullptr);
   });
   return h;
 }
 
+Tensor patch_input_reference(const Tensor& uv, const Tensor& z, const Conv1d& conv) {
+  const int64_t B = z.size(0), L = z.size(1), P = uv.size(2), M = P / B;
+  std::vector<int64_t> column(static_cast<size_t>(P));
+  for (int64_t c = 0; c < P; ++c) column[size_t(c)] = c / M;
+  const Tensor zrep = index_select(reshape(transpose(z, 0, 1), {1, L, B}), 2, column);  // (1, L, P)
+  return conv.forward(concat({uv, zrep}, 1));
+}
+
 Tensor PointGenCon::forward(const Tensor& uv, const Tensor& z) {
-  Tensor h = patch_input(uv, z, conv1);
-  h = bn_relu_conv(h, bn1, conv2);
-  h = bn_relu_conv(h, bn2, conv3);
-  h = bn_relu_conv(h, bn3, conv4);
+  Tensor h = input.forward(uv, z);  // conv1 on [uv; z]           (1, c, B M)
+  h = hidden1.forward(h);           // bn1, ReLU, conv2           (1, c/2, B M)
+  h = hidden2.forward(h);           // bn2, ReLU, conv3           (1, c/4, B M)
+  h = hidden3.forward(h);           // bn3, ReLU, conv4           (1, 3, B M)
   return tanh(h);
 }
 

@@ -5,15 +5,43 @@
 // [uv, z] (c = latent + 2 channels): c -> c -> c/2 -> c/4 -> 3, BN + ReLU on the hidden layers,
 // tanh out (the paper code's PointGenCon). M points per patch: uv uniform random while training,
 // a regular grid at inference. Names: decoder.<p>.conv1..conv4, bn1..bn3.
+// PyTorch's patch reads relu(bn1(conv1(x))), relu(bn2(conv2(x))), relu(bn3(conv3(x))), tanh(conv4(x));
+// ours runs the same chain as four blocks, each one fused op: conv1 on [uv, z] (patch_input), then
+// three hidden layers that each fuse bn_i → ReLU with the conv that reads them (bn_relu_conv).
 #pragma once
 #include <memory>
 #include <vector>
 
 #include "core/rng.h"
 #include "nn/batchnorm.h"
+#include "nn/bn_relu_conv.h"
 #include "nn/layers.h"
 
 namespace qloss {
+
+// The first layer on [uv; z] without repeating z per point: W_uv uv + W_z z_b + bias (exact up to
+// rounding). uv (1, 2, B M), z (B, c − 2) -> (1, C, B M). atlasnet.cpp holds patch_input_forward,
+// patch_input_backward and the reference side by side.
+Tensor patch_input(const Tensor& uv, const Tensor& z, const Conv1d& conv);
+// The same from core ops, conv(concat(uv, z repeated for each of a shape's M columns)): the oracle.
+Tensor patch_input_reference(const Tensor& uv, const Tensor& z, const Conv1d& conv);
+
+// The blocks of a patch, each owning its layers and computing with one fused op. Not Modules of
+// their own: the patch registers their conv and BN under the paper's names.
+struct PatchInput {
+  PatchInput(int64_t in, int64_t out) : conv(in, out) {}
+  Tensor forward(const Tensor& uv, const Tensor& z) const { return patch_input(uv, z, conv); }
+
+  Conv1d conv;  // conv1
+};
+
+struct BnReluConv {  // bn_i → ReLU → conv_{i+1}: x (1, in, B M) -> (1, out, B M)
+  BnReluConv(int64_t in, int64_t out) : bn(in), conv(in, out) {}
+  Tensor forward(const Tensor& x) { return bn_relu_conv(x, bn, conv); }
+
+  BatchNorm1d bn;
+  Conv1d conv;
+};
 
 class PointGenCon : public Module {
  public:
@@ -21,8 +49,8 @@ class PointGenCon : public Module {
   // uv (1, 2, B M) and the latent z (B, c − 2) -> (1, 3, B M); column b M + m is point m of shape b.
   Tensor forward(const Tensor& uv, const Tensor& z);
 
-  Conv1d conv1, conv2, conv3, conv4;
-  BatchNorm1d bn1, bn2, bn3;
+  PatchInput input;                       // conv1
+  BnReluConv hidden1, hidden2, hidden3;  // (bn1, conv2), (bn2, conv3), (bn3, conv4)
 };
 
 class AtlasNetDecoder : public Module {
@@ -35,11 +63,6 @@ class AtlasNetDecoder : public Module {
   std::vector<std::unique_ptr<PointGenCon>> patches;
   int64_t latent, points_per_patch;
 };
-
-// The first layer on [uv; z] without repeating z per point: W_uv uv + W_z z_b + bias (exact up to
-// rounding). uv (1, 2, B M), z (B, c − 2) -> (1, C, B M). Its composed twin conv(concat(uv, z
-// repeated)) is the test oracle.
-Tensor patch_input(const Tensor& uv, const Tensor& z, const Conv1d& conv);
 
 // The regular uv grid of M points in [0,1]²: rows x cols = M with rows the largest divisor of M
 // not above sqrt(M), corners included (M = 100 -> 10 x 10). Returns (2, M): u then v.

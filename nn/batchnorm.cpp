@@ -1,90 +1,133 @@
-// batchnorm.cpp: the fused batch_norm op, forward next to backward, and the BatchNorm modules.
+// batchnorm.cpp: the batch_norm op — forward, backward and the reference composed from core ops,
+// side by side — and the BatchNorm modules. The arithmetic it shares with the fused ops is in
+// bn_kernels.h.
 #include "nn/batchnorm.h"
-
-#include <cmath>
 
 #include "core/autograd.h"
 #include "core/error.h"
+#include "core/ops.h"
 #include "core/parallel.h"
+#include "nn/bn_kernels.h"
 
 namespace qloss {
 
-// Per-channel statistics (double) computed in the forward and reused by the backward.
-struct ChannelStats {
-  std::vector<double> mean, rstd;  // rstd = 1 / sqrt(var + eps)
+// ---- batch_norm: x (B, C, L) -> y (B, C, L), n = B L values per channel (see batchnorm.h).
+
+// What the backward needs: the input and γ, and the forward's per-channel mean, rstd and mode.
+struct BatchNormSaved {
+  Tensor x, weight;
+  BnTerms t;
+  int64_t B, C, L;
 };
 
-// Forward:  xhat = (x − mean) rstd,  y = γ xhat + β.
-// Backward, with n values per channel and g = dL/dy:
-//   dβ = Σ g,   dγ = Σ g xhat,
-//   dx = γ rstd (g − (Σ g + xhat Σ g xhat) / n)   in training (mean and var depend on x),
-//   dx = γ rstd g                                 in eval (running statistics are constants).
-Tensor batch_norm(const Tensor& x, const Tensor& weight, const Tensor& bias, Tensor& running_mean,
-                  Tensor& running_var, bool training, float momentum, float eps) {
-  QLOSS_CHECK(x.rank() >= 2, "batch_norm: input of shape ", x.shape().str(), " has no channel axis");
-  const int64_t B = x.size(0), C = x.size(1), L = x.numel() / std::max<int64_t>(1, B * C), n = B * L;
-  QLOSS_CHECK(weight.numel() == C && bias.numel() == C && running_mean.numel() == C && running_var.numel() == C,
-              "batch_norm: input of shape ", x.shape().str(), " has ", C, " channels but the layer has ",
-              weight.numel());
-  QLOSS_CHECK(!training || n > 1, "batch_norm: training needs more than one value per channel, input shape ",
-              x.shape().str());
-
-  ChannelStats st{std::vector<double>(size_t(C)), std::vector<double>(size_t(C))};
-  Tensor y = empty_like_shape(x.shape());
-  const float *px = x.data(), *pw = weight.data(), *pb = bias.data();
-  float *py = y.data(), *rm = running_mean.data(), *rv = running_var.data();
-  parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
-    for (int64_t c = c0; c < c1; ++c) {
-      double mean = rm[c], var = rv[c];
-      if (training) {
-        double s = 0.0, ss = 0.0;
-        for (int64_t b = 0; b < B; ++b)
-          for (int64_t l = 0; l < L; ++l) s += px[(b * C + c) * L + l];
-        mean = s / double(n);
-        for (int64_t b = 0; b < B; ++b)
-          for (int64_t l = 0; l < L; ++l) {
-            const double d = px[(b * C + c) * L + l] - mean;
-            ss += d * d;
-          }
-        var = ss / double(n);
-        rm[c] = float((1.0 - momentum) * rm[c] + momentum * mean);
-        rv[c] = float((1.0 - momentum) * rv[c] + momentum * var * double(n) / double(n - 1));
-      }
-      const double rstd = 1.0 / std::sqrt(var + double(eps));
-      st.mean[size_t(c)] = mean;
-      st.rstd[size_t(c)] = rstd;
-      const float scale = float(rstd * pw[c]), shift = float(pb[c] - mean * rstd * pw[c]);
-      for (int64_t b = 0; b < B; ++b)
-        for (int64_t l = 0; l < L; ++l) py[(b * C + c) * L + l] = px[(b * C + c) * L + l] * scale + shift;
-    }
-  });
-
-  record(y, "batch_norm", {x, weight, bias}, [x, weight, bias, st, training, B, C, L, n](TensorImpl& out) {
-    const float *g = out.grad.data(), *px = x.data(), *pw = weight.data();
-    float *gx = grad_or_null(x), *gw = grad_or_null(weight), *gb = grad_or_null(bias);
+// Forward: mean and var per channel (double, two passes in (b, l) order; training) or the running
+// statistics (eval), then y = x · scale + shift = γ (x − mean) rstd + β. One thread per channel.
+static BnTerms batch_norm_forward(const float* x, int64_t B, int64_t C, int64_t L, const BnLayer& bn, float* y) {
+  auto per_channel = [&](auto f) {  // Σ over (b, l) of f(value, c), one thread per channel
+    std::vector<double> s(static_cast<size_t>(C), 0.0);
     parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
       for (int64_t c = c0; c < c1; ++c) {
-        const double mean = st.mean[size_t(c)], rstd = st.rstd[size_t(c)];
-        double sg = 0.0, sgx = 0.0;
+        double acc = 0.0;
         for (int64_t b = 0; b < B; ++b)
-          for (int64_t l = 0; l < L; ++l) {
-            const int64_t i = (b * C + c) * L + l;
-            sg += g[i];
-            sgx += g[i] * (px[i] - mean) * rstd;
-          }
-        if (gb) gb[c] += float(sg);
-        if (gw) gw[c] += float(sgx);
-        if (!gx) continue;
-        const double k = pw[c] * rstd, mg = training ? sg / double(n) : 0.0, mgx = training ? sgx / double(n) : 0.0;
-        for (int64_t b = 0; b < B; ++b)
-          for (int64_t l = 0; l < L; ++l) {
-            const int64_t i = (b * C + c) * L + l;
-            gx[i] += float(k * (g[i] - mg - (px[i] - mean) * rstd * mgx));
-          }
+          for (int64_t l = 0; l < L; ++l) acc += f(x[(b * C + c) * L + l], c);
+        s[size_t(c)] = acc;
       }
     });
+    return s;
+  };
+  const BnTerms t = bn_terms(
+      bn, B * L, [&] { return per_channel([](float v, int64_t) { return double(v); }); },
+      [&](const std::vector<double>& mean) {
+        return per_channel([&](float v, int64_t c) {
+          const double d = v - mean[size_t(c)];
+          return d * d;
+        });
+      });
+  parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      const float scale = t.scale[size_t(c)], shift = t.shift[size_t(c)];
+      for (int64_t b = 0; b < B; ++b)
+        for (int64_t l = 0; l < L; ++l) y[(b * C + c) * L + l] = x[(b * C + c) * L + l] * scale + shift;
+    }
+  });
+  return t;
+}
+
+// Backward, with g = dL/dy and x̂ = (x − mean) rstd:
+//   dβ = Σ g,   dγ = Σ g x̂,
+//   dx = γ rstd (g − (Σ g + x̂ Σ g x̂) / n)   in training (mean and var depend on x),
+//   dx = γ rstd g                           in eval (running statistics are constants).
+// gx, gw, gb accumulate; each may be null.
+static void batch_norm_backward(const BatchNormSaved& s, const float* g, float* gx, float* gw, float* gb) {
+  const int64_t B = s.B, C = s.C, L = s.L;
+  const float* px = s.x.data();
+  std::vector<double> sums(size_t(2 * C));  // [Σ g | Σ g x̂]
+  parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      const double mean = s.t.mean[size_t(c)], rstd = s.t.rstd[size_t(c)];
+      double sg = 0.0, sgx = 0.0;
+      for (int64_t b = 0; b < B; ++b)
+        for (int64_t l = 0; l < L; ++l) {
+          const int64_t i = (b * C + c) * L + l;
+          sg += g[i];
+          sgx += g[i] * (px[i] - mean) * rstd;
+        }
+      sums[size_t(c)] = sg;
+      sums[size_t(C + c)] = sgx;
+    }
+  });
+  const BnGrad d = bn_grad(s.t, sums, s.weight.data(), gw, gb);
+  if (!gx) return;
+  parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      const BnChannel ch(s.t, d, size_t(c));
+      for (int64_t b = 0; b < B; ++b)
+        for (int64_t l = 0; l < L; ++l) {
+          const int64_t i = (b * C + c) * L + l;
+          gx[i] += ch.dx(g[i], px[i]);
+        }
+    }
+  });
+}
+
+// The op: checks, forward, and a tape entry whose closure calls batch_norm_backward.
+static Tensor batch_norm_op(const Tensor& x, const Tensor& weight, const Tensor& bias, const BnLayer& bn) {
+  QLOSS_CHECK(x.rank() >= 2, "batch_norm: input of shape ", x.shape().str(), " has no channel axis");
+  const int64_t B = x.size(0), C = x.size(1), L = x.numel() / std::max<int64_t>(1, B * C), n = B * L;
+  QLOSS_CHECK(weight.numel() == C && bias.numel() == C && bn.channels == C, "batch_norm: input of shape ",
+              x.shape().str(), " has ", C, " channels but the layer has ", weight.numel());
+  QLOSS_CHECK(!bn.training || n > 1, "batch_norm: training needs more than one value per channel, input shape ",
+              x.shape().str());
+  Tensor y = empty_like_shape(x.shape());
+  BatchNormSaved saved{x, weight, batch_norm_forward(x.data(), B, C, L, bn, y.data()), B, C, L};
+  record(y, Op::batch_norm, {x, weight, bias}, [s = std::move(saved), bias](TensorImpl& out) {
+    batch_norm_backward(s, out.grad.data(), grad_or_null(s.x), grad_or_null(s.weight), grad_or_null(bias));
   });
   return y;
+}
+
+Tensor batch_norm(const Tensor& x, const Tensor& weight, const Tensor& bias, Tensor& running_mean,
+                  Tensor& running_var, bool training, float momentum, float eps) {
+  QLOSS_CHECK(running_mean.numel() == weight.numel() && running_var.numel() == weight.numel(),
+              "batch_norm: running statistics of ", running_mean.numel(), " and ", running_var.numel(),
+              " values for a layer of ", weight.numel(), " channels");
+  const BnLayer bn{weight.numel(), weight.data(),  bias.data(), running_mean.data(), running_var.data(), nullptr,
+                   momentum,       eps,            training};
+  return batch_norm_op(x, weight, bias, bn);
+}
+
+// Composed from core ops: mean, sub, square, sqrt, div, mul, add over (B, C, L) with (1, C, 1)
+// statistics — the batch's (training) or the running ones (eval). Updates nothing.
+Tensor batch_norm_reference(const Tensor& x, const Tensor& weight, const Tensor& bias, const Tensor& running_mean,
+                            const Tensor& running_var, bool training, float eps) {
+  const int64_t B = x.size(0), C = x.size(1), L = x.numel() / (B * C);
+  const Tensor x3 = reshape(x, {B, C, L});
+  const Tensor mu = training ? mean(mean(x3, 2, true), 0, true) : reshape(running_mean, {1, C, 1});  // (1, C, 1)
+  const Tensor d = sub(x3, mu);
+  const Tensor var = training ? mean(mean(square(d), 2, true), 0, true) : reshape(running_var, {1, C, 1});  // biased
+  Tensor y = div(d, sqrt(add_scalar(var, eps)));
+  y = add(mul(y, reshape(weight, {C, 1})), reshape(bias, {C, 1}));
+  return reshape(y, x.shape().vec());
 }
 
 BatchNorm::BatchNorm(int64_t c, int rank, float eps_, float momentum_)
@@ -108,8 +151,7 @@ Tensor BatchNorm::forward(const Tensor& x) {
   const bool ok = spatial_rank == 2 ? x.rank() == 4 : (x.rank() == 2 || x.rank() == 3);
   QLOSS_CHECK(ok, spatial_rank == 2 ? "BatchNorm2d expects (B, C, H, W)" : "BatchNorm1d expects (B, C) or (B, C, L)",
               ", got shape ", x.shape().str());
-  if (is_training()) ++num_batches_tracked;
-  return batch_norm(x, weight, bias, running_mean, running_var, is_training(), momentum, eps);
+  return batch_norm_op(x, weight, bias, bn_layer(*this));
 }
 
 }  // namespace qloss

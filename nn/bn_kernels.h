@@ -1,7 +1,9 @@
-// bn_kernels.h: BatchNorm's arithmetic for the fused ops of nn/ (edge_conv, bn_relu_conv) — the
-// per-channel statistics, the affine, the running-statistics update and the backward's
-// coefficients, exactly as batch_norm (nn/batchnorm.h) defines them — and the deterministic
-// reductions those ops (and patch_input) sum with. Internal to nn/.
+// bn_kernels.h: BatchNorm's arithmetic, written once and used by the plain layer (batch_norm,
+// nn/batchnorm.cpp) and every fused op with a BN inside (edge_conv, conv_bn_lrelu_max,
+// bn_relu_conv): the per-channel statistics and affine, the running-statistics update and
+// num_batches_tracked (bn_terms), the backward's coefficients (bn_grad) and the dx of one value
+// (BnChannel::dx) — and the deterministic reductions those ops (and patch_input) sum with.
+// Internal to nn/. The formulas: nn/batchnorm.h.
 #pragma once
 #include <array>
 #include <cmath>
@@ -61,9 +63,24 @@ std::array<double, S> lane_sums(int64_t rows, int64_t n, F&& f) {
   return total;
 }
 
-// The BN layer's per-channel affine for this forward: v = y · scale + shift, as batch_norm computes
-// it, from the batch statistics (training: the running statistics are updated as batch_norm does)
-// or from the running statistics (eval).
+// One BN layer as the kernels see it: its affine, running statistics, counter and mode. The
+// batch_norm function on bare tensors has no counter; a BatchNorm module passes its own.
+struct BnLayer {
+  int64_t channels = 0;
+  const float *weight = nullptr, *bias = nullptr;
+  float *running_mean = nullptr, *running_var = nullptr;
+  int64_t* num_batches_tracked = nullptr;  // null: not counted
+  float momentum = 0.1f, eps = 1e-5f;
+  bool training = false;
+};
+
+inline BnLayer bn_layer(BatchNorm& bn) {
+  return {bn.channels,           bn.weight.data(), bn.bias.data(), bn.running_mean.data(), bn.running_var.data(),
+          &bn.num_batches_tracked, bn.momentum,     bn.eps,         bn.is_training()};
+}
+
+// The layer's per-channel affine for this forward, v = y · scale + shift, from the batch
+// statistics (training) or the running statistics (eval); mean and rstd = 1/√(var + eps) in double.
 struct BnTerms {
   std::vector<double> mean, rstd;
   std::vector<float> scale, shift;
@@ -71,18 +88,20 @@ struct BnTerms {
   double n = 0.0;  // values per channel
 };
 
-// sum[c] = Σ y and, after `centred`, Σ (y − mean)²: the two passes of batch_norm's statistics.
+// sum() gives Σ y per channel and centred(mean) Σ (y − mean)²: the op's two passes over its values
+// (n per channel), run in training only. Training: mean, biased var, ++num_batches_tracked and
+//   running_mean ← (1 − m) running_mean + m mean,  running_var ← (1 − m) running_var + m var n/(n − 1).
 template <class Sum, class Centred>
-BnTerms bn_terms(BatchNorm& bn, int64_t n, Sum&& sum, Centred&& centred) {
+BnTerms bn_terms(const BnLayer& bn, int64_t n, Sum&& sum, Centred&& centred) {
   const int64_t C = bn.channels;
   BnTerms t{std::vector<double>(size_t(C)), std::vector<double>(size_t(C)), std::vector<float>(size_t(C)),
-            std::vector<float>(size_t(C)), bn.is_training(), double(n)};
-  float *rm = bn.running_mean.data(), *rv = bn.running_var.data();
-  const float *w = bn.weight.data(), *b = bn.bias.data();
+            std::vector<float>(size_t(C)), bn.training, double(n)};
+  float *rm = bn.running_mean, *rv = bn.running_var;
+  const float *w = bn.weight, *b = bn.bias;
   std::vector<double> var(static_cast<size_t>(C));
   if (t.training) {
     QLOSS_CHECK(n > 1, "batch_norm: training needs more than one value per channel");
-    ++bn.num_batches_tracked;
+    if (bn.num_batches_tracked) ++*bn.num_batches_tracked;
     const std::vector<double> s = sum();
     for (int64_t c = 0; c < C; ++c) t.mean[size_t(c)] = s[size_t(c)] / double(n);
     const std::vector<double> ss = centred(t.mean);
@@ -103,24 +122,33 @@ BnTerms bn_terms(BatchNorm& bn, int64_t n, Sum&& sum, Centred&& centred) {
   return t;
 }
 
-// The BN backward's per-channel coefficients, dy = k (g − mg − x̂ mgx), from sums = [Σ g | Σ g x̂];
-// also accumulates dγ = Σ g x̂ and dβ = Σ g.
+// The BN backward's per-channel coefficients, dy = k (g − mg − x̂ mgx) with k = γ rstd, mg = Σg/n
+// and mgx = Σ(g x̂)/n in training (0 in eval), from sums = [Σ g | Σ g x̂] (C each); also
+// accumulates dγ += Σ g x̂ and dβ += Σ g (either may be null).
 struct BnGrad {
   std::vector<double> k, mg, mgx;
 };
 
-inline BnGrad bn_grad(const BnTerms& t, const std::vector<double>& sums, const Tensor& gamma, float* ggamma,
+inline BnGrad bn_grad(const BnTerms& t, const std::vector<double>& sums, const float* gamma, float* ggamma,
                       float* gbeta) {
   const size_t C = t.mean.size();
   BnGrad d{std::vector<double>(C), std::vector<double>(C), std::vector<double>(C)};
   for (size_t c = 0; c < C; ++c) {
     if (gbeta) gbeta[c] += float(sums[c]);
     if (ggamma) ggamma[c] += float(sums[C + c]);
-    d.k[c] = double(gamma.data()[c]) * t.rstd[c];
+    d.k[c] = double(gamma[c]) * t.rstd[c];
     d.mg[c] = t.training ? sums[c] / t.n : 0.0;
     d.mgx[c] = t.training ? sums[C + c] / t.n : 0.0;
   }
   return d;
 }
+
+// One channel's backward: dx of a value x with gradient g, k (g − mg − (x − mean) rstd mgx).
+struct BnChannel {
+  double mean, rstd, k, mg, mgx;
+  BnChannel(const BnTerms& t, const BnGrad& d, size_t c)
+      : mean(t.mean[c]), rstd(t.rstd[c]), k(d.k[c]), mg(d.mg[c]), mgx(d.mgx[c]) {}
+  float dx(float g, float x) const { return float(k * (g - mg - (x - mean) * rstd * mgx)); }
+};
 
 }  // namespace qloss

@@ -1,13 +1,24 @@
-// bn_relu_conv.cpp: the fused hidden layer of the decoder (see bn_relu_conv.h).
+// bn_relu_conv.cpp: the fused hidden layer of the decoder — forward, backward and the reference
+// composed from the modules, side by side (see bn_relu_conv.h).
 #include "nn/bn_relu_conv.h"
 
 #include <array>
-#include <memory>
 
+#include "core/autograd.h"
 #include "core/gemm.h"
+#include "core/ops.h"
 #include "nn/bn_kernels.h"
 
 namespace qloss {
+
+// ---- x (B, C, L) -> y (B, Cout, L) = W ReLU(BN(x)) + bias, W (Cout, C).
+
+// What the backward needs: x (a is recomputed from it), the parameters and the BN terms.
+struct BnReluConvSaved {
+  Tensor x, weight, bias, gamma;
+  BnTerms t;
+  int64_t B, C, L, Cout;
+};
 
 // a = ReLU(x · scale + shift) per channel, (B, C, L) — the forward's and the backward's.
 static void activate(const float* x, const BnTerms& t, int64_t B, int64_t C, int64_t L, float* a) {
@@ -24,23 +35,21 @@ static void activate(const float* x, const BnTerms& t, int64_t B, int64_t C, int
   });
 }
 
-Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
-  QLOSS_CHECK(x.rank() == 3 && x.size(1) == bn.channels && conv.in_channels == bn.channels, "bn_relu_conv: input ",
-              x.shape().str(), " for a BN of ", bn.channels, " channels and a conv ", conv.weight.shape().str());
-  const int64_t B = x.size(0), C = x.size(1), L = x.size(2), Cout = conv.out_channels;
-  const float* X = x.data();
-  // Per channel c, Σ over (b, l) of f(x) (lane_sums): one thread per channel.
-  auto per_channel = [&](auto f) {
+// Forward: the BN terms of x (per channel, lane sums in double; one thread per channel), then
+// a = ReLU(BN(x)) and y = W a_b + bias per shape b. a is dropped: only x is kept.
+static BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_t L, const BnLayer& bn,
+                                    const float* W, const float* bias, int64_t Cout, float* y) {
+  auto per_channel = [&](auto f) {  // Σ over (b, l) of f(value, c), one thread per channel
     std::vector<double> s(static_cast<size_t>(C), 0.0);
     parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
       for (int64_t c = c0; c < c1; ++c)
         s[size_t(c)] = lane_sums<1>(B, L, [&](int64_t b, int64_t l) {
-          return std::array<double, 1>{f(X[(b * C + c) * L + l], c)};
+          return std::array<double, 1>{f(x[(b * C + c) * L + l], c)};
         })[0];
     });
     return s;
   };
-  const BnTerms t = bn_terms(
+  BnTerms t = bn_terms(
       bn, B * L, [&] { return per_channel([](float v, int64_t) { return double(v); }); },
       [&](const std::vector<double>& mean) {
         return per_channel([&](float v, int64_t c) {
@@ -48,62 +57,82 @@ Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
           return d * d;
         });
       });
-
   std::vector<float> a(size_t(B * C * L));
-  activate(X, t, B, C, L, a.data());
-  Tensor y = empty_like_shape({B, Cout, L});
+  activate(x, t, B, C, L, a.data());
   Gemm{.M = Cout, .N = L, .K = C, .batches = B, .stride_b = C * L, .stride_c = Cout * L, .accumulate = false}.run(
-      conv.weight.data(), a.data(), y.data());
-  if (conv.bias.defined()) add_channel_bias(y.data(), conv.bias.data(), B, Cout, L);
+      W, a.data(), y);
+  if (bias) add_channel_bias(y, bias, B, Cout, L);
+  return t;
+}
 
-  const Tensor weight = conv.weight, bias = conv.bias, gamma = bn.weight, beta = bn.bias;
-  std::vector<Tensor> inputs{x, weight, gamma, beta};
-  if (bias.defined()) inputs.push_back(bias);
-  record(y, "bn_relu_conv", inputs, [x, weight, bias, gamma, beta, t, B, C, L, Cout](TensorImpl& out) {
-    const float *g = out.grad.data(), *X = x.data();
-    std::vector<float> a(size_t(B * C * L));
-    activate(X, t, B, C, L, a.data());
-    if (float* gw = grad_or_null(weight))  // dW = Σ_b dy_b a_bᵀ
-      Gemm{.trans_b = true, .M = Cout, .N = C, .K = L, .batches = B, .stride_a = Cout * L, .stride_b = C * L,
-           .sum_batches = true}
-          .run(g, a.data(), gw);
-    if (float* gb = bias.defined() ? grad_or_null(bias) : nullptr) add_channel_sums(g, gb, B, Cout, L);
-    float* gx = grad_or_null(x);
-    float *ggamma = grad_or_null(gamma), *gbeta = grad_or_null(beta);
-    if (!gx && !ggamma && !gbeta) return;
-    // dz = (Wᵀ dy) · [a > 0], reusing a's buffer; then BN's backward per channel.
-    std::vector<float> dz(size_t(B * C * L));
-    Gemm{.trans_a = true, .M = C, .N = L, .K = Cout, .batches = B, .stride_b = Cout * L, .stride_c = C * L,
-         .accumulate = false}
-        .run(weight.data(), g, dz.data());
-    std::vector<double> sums(size_t(2 * C), 0.0);
-    parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
-      for (int64_t c = c0; c < c1; ++c) {
-        const double mean = t.mean[size_t(c)], rstd = t.rstd[size_t(c)];
-        const std::array<double, 2> s = lane_sums<2>(B, L, [&](int64_t b, int64_t l) {
-          const size_t i = size_t((b * C + c) * L + l);
-          const float d = a[i] > 0.0f ? dz[i] : 0.0f;  // ReLU's gradient, written back for gx below
-          dz[i] = d;
-          return std::array<double, 2>{double(d), double(d) * ((X[i] - mean) * rstd)};
-        });
-        sums[size_t(c)] = s[0];
-        sums[size_t(C + c)] = s[1];
-      }
-    });
-    const BnGrad bg = bn_grad(t, sums, gamma, ggamma, gbeta);
-    if (!gx) return;
-    parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
-      for (int64_t c = c0; c < c1; ++c) {
-        const size_t cc = size_t(c);
-        for (int64_t b = 0; b < B; ++b)
-          for (int64_t l = 0; l < L; ++l) {
-            const int64_t i = (b * C + c) * L + l;
-            gx[i] += float(bg.k[cc] * (dz[size_t(i)] - bg.mg[cc] - (X[i] - t.mean[cc]) * t.rstd[cc] * bg.mgx[cc]));
-          }
-      }
-    });
+// Backward, with g = dL/dy and a = ReLU(BN(x)) recomputed:
+//   dW = Σ_b g_b a_bᵀ,  dbias = Σ g,  dz = (Wᵀ g) · [a > 0],
+//   dγ = Σ dz x̂,  dβ = Σ dz,  dx = γ rstd (dz − Σdz/n − x̂ Σ(dz x̂)/n)   (eval: dx = γ rstd dz).
+// Every gradient pointer accumulates and may be null.
+static void bn_relu_conv_backward(const BnReluConvSaved& s, const float* g, float* gx, float* gw, float* gbias,
+                                  float* ggamma, float* gbeta) {
+  const int64_t B = s.B, C = s.C, L = s.L, Cout = s.Cout;
+  const float* X = s.x.data();
+  std::vector<float> a(size_t(B * C * L));
+  activate(X, s.t, B, C, L, a.data());
+  if (gw)
+    Gemm{.trans_b = true, .M = Cout, .N = C, .K = L, .batches = B, .stride_a = Cout * L, .stride_b = C * L,
+         .sum_batches = true}
+        .run(g, a.data(), gw);
+  if (gbias) add_channel_sums(g, gbias, B, Cout, L);
+  if (!gx && !ggamma && !gbeta) return;
+  // dz = (Wᵀ g) · [a > 0] in its own buffer, masked in the pass that sums [Σ dz | Σ dz x̂].
+  std::vector<float> dz(size_t(B * C * L));
+  Gemm{.trans_a = true, .M = C, .N = L, .K = Cout, .batches = B, .stride_b = Cout * L, .stride_c = C * L,
+       .accumulate = false}
+      .run(s.weight.data(), g, dz.data());
+  std::vector<double> sums(size_t(2 * C), 0.0);
+  parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      const double mean = s.t.mean[size_t(c)], rstd = s.t.rstd[size_t(c)];
+      const std::array<double, 2> sc = lane_sums<2>(B, L, [&](int64_t b, int64_t l) {
+        const size_t i = size_t((b * C + c) * L + l);
+        const float d = a[i] > 0.0f ? dz[i] : 0.0f;  // ReLU's gradient, written back for gx below
+        dz[i] = d;
+        return std::array<double, 2>{double(d), double(d) * ((X[i] - mean) * rstd)};
+      });
+      sums[size_t(c)] = sc[0];
+      sums[size_t(C + c)] = sc[1];
+    }
+  });
+  const BnGrad d = bn_grad(s.t, sums, s.gamma.data(), ggamma, gbeta);
+  if (!gx) return;
+  parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      const BnChannel ch(s.t, d, size_t(c));
+      for (int64_t b = 0; b < B; ++b)
+        for (int64_t l = 0; l < L; ++l) {
+          const int64_t i = (b * C + c) * L + l;
+          gx[i] += ch.dx(dz[size_t(i)], X[i]);
+        }
+    }
+  });
+}
+
+Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
+  QLOSS_CHECK(x.rank() == 3 && x.size(1) == bn.channels && conv.in_channels == bn.channels, "bn_relu_conv: input ",
+              x.shape().str(), " for a BN of ", bn.channels, " channels and a conv ", conv.weight.shape().str());
+  const int64_t B = x.size(0), C = x.size(1), L = x.size(2), Cout = conv.out_channels;
+  Tensor y = empty_like_shape({B, Cout, L});
+  const float* bias = conv.bias.defined() ? conv.bias.data() : nullptr;
+  BnReluConvSaved saved{x, conv.weight, conv.bias, bn.weight, {}, B, C, L, Cout};
+  saved.t = bn_relu_conv_forward(x.data(), B, C, L, bn_layer(bn), conv.weight.data(), bias, Cout, y.data());
+  std::vector<Tensor> inputs{x, conv.weight, bn.weight, bn.bias};
+  if (conv.bias.defined()) inputs.push_back(conv.bias);
+  record(y, Op::bn_relu_conv, inputs, [s = std::move(saved), beta = bn.bias](TensorImpl& out) {
+    bn_relu_conv_backward(s, out.grad.data(), grad_or_null(s.x), grad_or_null(s.weight),
+                          s.bias.defined() ? grad_or_null(s.bias) : nullptr, grad_or_null(s.gamma), grad_or_null(beta));
   });
   return y;
+}
+
+Tensor bn_relu_conv_reference(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
+  return conv.forward(relu(bn.forward(x)));
 }
 
 }  // namespace qloss

@@ -5,13 +5,19 @@
 // stored tensor instead of three. Backward (BN in training mode, n = B·L values per channel):
 //   dW = Σ dy aᵀ,  dbias = Σ dy,  da = Wᵀ dy,  dz = da · [a > 0],
 //   dγ = Σ dz x̂,  dβ = Σ dz,  dx = γ rstd (dz − Σdz/n − x̂ Σ(dz x̂)/n)   (eval: dx = γ rstd dz).
-// Its composed twin conv.forward(relu(bn.forward(x))) is the test oracle (tests/nn/test_fused.cpp).
+// bn_relu_conv.cpp holds bn_relu_conv_forward, bn_relu_conv_backward and the reference side by
+// side; BN's statistics, running update and dx are bn_kernels.h's.
 #pragma once
 #include "nn/batchnorm.h"
 #include "nn/layers.h"
 
 namespace qloss {
 
+// The fused op. Updates bn's running statistics and counter in training, as bn.forward does.
 Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv);
+
+// The same layer from the modules, conv.forward(relu(bn.forward(x))): the test oracle
+// (tests/nn/test_fused.cpp). Updates bn like the fused op.
+Tensor bn_relu_conv_reference(const Tensor& x, BatchNorm& bn, const Conv1d& conv);
 
 }  // namespace qloss

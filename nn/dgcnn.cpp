@@ -9,18 +9,22 @@
 
 namespace qloss {
 
-DGCNNEncoder::DGCNNEncoder(int64_t k_, std::array<int64_t, 4> widths, int64_t embedding) : k(k_) {
-  int64_t in = 3, total = 0;
+static int64_t total_width(const std::array<int64_t, 4>& widths) {
+  return widths[0] + widths[1] + widths[2] + widths[3];
+}
+
+DGCNNEncoder::DGCNNEncoder(int64_t k_, std::array<int64_t, 4> widths, int64_t embedding)
+    : k(k_), head(total_width(widths), embedding, 0.2f) {
+  int64_t in = 3;
   for (int64_t w : widths) {
-    convs.push_back(std::make_unique<Conv2d>(2 * in, w, false));
-    bns.push_back(std::make_unique<BatchNorm2d>(w));
+    edges.push_back(std::make_unique<EdgeConv>(in, w, 0.2f));
     in = w;
-    total += w;
   }
-  convs.push_back(std::make_unique<Conv2d>(total, embedding, false));
-  bns.push_back(std::make_unique<BatchNorm2d>(embedding));
-  for (size_t i = 0; i < convs.size(); ++i) register_module("conv" + std::to_string(i + 1), *convs[i]);
-  for (size_t i = 0; i < bns.size(); ++i) register_module("bn" + std::to_string(i + 1), *bns[i]);
+  // The paper's order: conv1..conv5, then bn1..bn5.
+  for (size_t i = 0; i < edges.size(); ++i) register_module("conv" + std::to_string(i + 1), edges[i]->conv);
+  register_module("conv5", head.conv);
+  for (size_t i = 0; i < edges.size(); ++i) register_module("bn" + std::to_string(i + 1), edges[i]->bn);
+  register_module("bn5", head.bn);
 }
 
 Tensor DGCNNEncoder::forward(const Tensor& x) {
@@ -29,18 +33,18 @@ Tensor DGCNNEncoder::forward(const Tensor& x) {
   QLOSS_CHECK(x.size(1) >= k, "DGCNN encoder: ", x.size(1), " points are fewer than k = ", k);
   Tensor feat = x;  // (B, N, D), channels last throughout
   std::vector<Tensor> layers;
-  for (size_t l = 0; l < 4; ++l) {
+  for (auto& edge : edges) {
     Indices graph;
     {
       StageTimer timer("knn");
-      graph = knn(feat, k);
+      graph = knn(feat, k);  // (B, N, k), in this layer's input space
     }
     StageTimer timer("edge features");
-    feat = edge_conv(feat, graph, *convs[l], *bns[l], 0.2f);  // (B, N, C)
+    feat = edge->forward(feat, graph);  // (B, N, C)
     layers.push_back(feat);
   }
   StageTimer timer("encoder convs");
-  return conv_bn_lrelu_max(concat(layers, 2), *convs[4], *bns[4], 0.2f);  // (B, embedding)
+  return head.forward(concat(layers, 2));  // (B, N, ΣC) -> (B, embedding)
 }
 
 }  // namespace qloss

@@ -1,8 +1,10 @@
-// edge_conv.cpp: fused EdgeConv and the encoder head, forward next to backward (see edge_conv.h).
+// edge_conv.cpp: the encoder's two fused ops, EdgeConv and the head — for each its saved state,
+// *_forward, *_backward and the op that records one on the tape, then both references composed
+// from core ops (see edge_conv.h for the math).
 #include "nn/edge_conv.h"
 
 #include <cmath>
-#include <memory>
+#include <vector>
 
 #include "core/autograd.h"
 #include "core/error.h"
@@ -29,46 +31,43 @@ static float* scratch(int64_t n) {
 }
 static bool takes_max(float v, float best) { return v > best || (std::isnan(v) && !std::isnan(best)); }
 
-Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn, float slope) {
-  QLOSS_CHECK(feat.rank() == 3, "edge_conv: features of shape ", feat.shape().str(), ", expected [B, N, D]");
-  const int64_t B = feat.size(0), N = feat.size(1), D = feat.size(2), C = conv.out_channels;
-  QLOSS_CHECK(neighbours.shape.rank == 3 && neighbours.shape[0] == B && neighbours.shape[1] == N,
-              "edge_conv: neighbours of shape ", neighbours.shape.str(), " for features ", feat.shape().str());
-  const int64_t k = neighbours.shape[2], rows = B * N;
-  QLOSS_CHECK(k >= 1 && k <= 65535, "edge_conv: k = ", k, " must be in [1, 65535]");
-  QLOSS_CHECK(conv.in_channels == 2 * D && !conv.bias.defined() && bn.channels == C, "edge_conv: a conv ",
-              conv.weight.shape().str(), " and BN of ", bn.channels, " channels do not fit features of ", D,
-              " channels (the conv must be 2D -> C without bias)");
-  auto nbr = std::make_shared<std::vector<int32_t>>(size_t(rows * k));
-  for (int64_t e = 0; e < rows * k; ++e) {
-    const int64_t j = neighbours.data[size_t(e)];
-    QLOSS_CHECK(j >= 0 && j < N, "edge_conv: neighbour index ", j, " out of range [0, ", N, ")");
-    (*nbr)[size_t(e)] = int32_t((e / (N * k)) * N + j);
-  }
-  auto cnt = std::make_shared<std::vector<int32_t>>(size_t(rows), 0);  // incoming edges per point
-  for (int64_t e = 0; e < rows * k; ++e) ++(*cnt)[size_t((*nbr)[size_t(e)])];
+// ---- edge_conv: feat (B, N, D), neighbours (B, N, k) -> h (B, N, C); W = [W1 | W2] (C, 2D).
 
-  // wcat (2C, D): rows [0, C) = W1 − W2 (applied to f_i), rows [C, 2C) = W2 (applied to f_j).
-  auto wcat = std::make_shared<std::vector<float>>(size_t(2 * C * D));
-  const float* w = conv.weight.data();
+// What the backward needs: the inputs, P and Q, the neighbour rows and the BN terms.
+struct EdgeConvSaved {
+  Tensor feat, weight, gamma;
+  std::vector<int32_t> nbr;  // (B N k): the global row b N + j of each edge's neighbour j
+  std::vector<int32_t> cnt;  // (B N): incoming edges per point
+  std::vector<float> wcat;   // (2C, D): rows [0, C) = W1 − W2 (applied to f_i), [C, 2C) = W2 (to f_j)
+  std::vector<float> pq;     // (B N, 2C): row r = [P_r | Q_r]
+  BnTerms t;
+  int64_t B, N, D, C, k, rows;
+  float slope;
+};
+
+// Forward: P and Q by one GEMM, the BN statistics (Σ y from per-point sums, Σ (y − μ)² per edge),
+// then h_rc = max over j of leaky(BN(P_r + Q_j)) into H (B N, C). Fills s.wcat, s.pq and s.t.
+static void edge_conv_forward(EdgeConvSaved& s, const float* feat, const float* w, const BnLayer& bn, float* H) {
+  const int64_t D = s.D, C = s.C, k = s.k, rows = s.rows;
+  const float slope = s.slope;
+  s.wcat.resize(size_t(2 * C * D));
   for (int64_t c = 0; c < C; ++c)
     for (int64_t d = 0; d < D; ++d) {
-      (*wcat)[size_t(c * D + d)] = w[c * 2 * D + d] - w[c * 2 * D + D + d];
-      (*wcat)[size_t((C + c) * D + d)] = w[c * 2 * D + D + d];
+      s.wcat[size_t(c * D + d)] = w[c * 2 * D + d] - w[c * 2 * D + D + d];
+      s.wcat[size_t((C + c) * D + d)] = w[c * 2 * D + D + d];
     }
-  // pq (B N, 2C): row r = [P_r | Q_r].
-  auto pq = std::make_shared<std::vector<float>>(size_t(rows * 2 * C));
-  Gemm{.trans_b = true, .M = rows, .N = 2 * C, .K = D, .accumulate = false}.run(feat.data(), wcat->data(), pq->data());
-  const float* PQ = pq->data();
-  const int32_t* NB = nbr->data();
+  s.pq.resize(size_t(rows * 2 * C));
+  Gemm{.trans_b = true, .M = rows, .N = 2 * C, .K = D, .accumulate = false}.run(feat, s.wcat.data(), s.pq.data());
+  const float* PQ = s.pq.data();
+  const int32_t* NB = s.nbr.data();
 
-  const BnTerms t = bn_terms(
+  s.t = bn_terms(
       bn, rows * k,
       [&] {  // Σ over edges of P_i + Q_j = k Σ_i P_i + Σ_j cnt_j Q_j: per point, no edge pass
         const double kk = double(k);
         return channel_sums(rows, C, [&](int64_t r, double* acc) {
           const float* p = PQ + r * 2 * C;
-          const double nj = double((*cnt)[size_t(r)]);
+          const double nj = double(s.cnt[size_t(r)]);
           for (int64_t c = 0; c < C; ++c) acc[c] += kk * double(p[c]) + nj * double(p[C + c]);
         });
       },
@@ -91,8 +90,7 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
 
   // h_rc = max over j of leaky(BN(P_r + Q_j)), NaN winning as in max(). The backward finds the
   // argmax again (the first j reaching the maximum) instead of storing it.
-  Tensor h = empty_like_shape({B, N, C});
-  float* H = h.data();
+  const BnTerms& t = s.t;
   parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
     const float *scale = t.scale.data(), *shift = t.shift.data();
     for (int64_t r = r0; r < r1; ++r) {
@@ -109,110 +107,150 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
       }
     }
   });
+}
 
-  const Tensor weight = conv.weight, gamma = bn.weight, beta = bn.bias;
-  record(h, "edge_conv", {feat, weight, gamma, beta},
-         [feat, weight, gamma, beta, pq, wcat, nbr, cnt, t, B, N, D, C, k, rows, slope](TensorImpl& out) {
-           const float *g = out.grad.data(), *H = out.data.data();
-           const float* PQ = pq->data();
-           const int32_t* NB = nbr->data();
-           float *gf = grad_or_null(feat), *gw = grad_or_null(weight);
-           // One pass per row: A[r, c], the first neighbour slot whose value is the output (NaN: the
-           // first NaN; slots visited last to first, so the lowest match is written last) and y* =
-           // P_r + Q_A there; then dv = dL/d(BN output) at that edge, and sums = [Σ dv | Σ dv x̂].
-           // The same walk sums the neighbours' Q: SQ_r = Σ_{j ∈ N(r)} Q_j, for dP below.
-           std::vector<uint16_t> arg(size_t(rows * C));
-           std::vector<float> dv(size_t(rows * C)), SQ(size_t(rows * C));
-           uint16_t* A = arg.data();
-           const std::vector<double> sums = channel_sums(rows, 2 * C, [&](int64_t r, double* acc) {
-             const float *scale = t.scale.data(), *shift = t.shift.data();
-             const float *p = PQ + r * 2 * C, *h = H + r * C;
-             uint16_t* a = A + r * C;
-             float *ystar = scratch(C), *sq = SQ.data() + r * C;
-             for (int64_t j = k - 1; j >= 0; --j) {
-               const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
-               for (int64_t c = 0; c < C; ++c) sq[c] += q[c];  // own loop: keeps the next one vectorised
-               for (int64_t c = 0; c < C; ++c) {
-                 const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
-                 const bool hit = v == h[c] || (v != v && h[c] != h[c]);
-                 a[c] = hit ? uint16_t(j) : a[c];
-                 ystar[c] = hit ? p[c] + q[c] : ystar[c];
-               }
-             }
-             for (int64_t c = 0; c < C; ++c) {
-               const float d = g[r * C + c] * (h[c] > 0.0f ? 1.0f : slope);  // leaky keeps the sign
-               dv[size_t(r * C + c)] = d;
-               acc[c] += d;
-               acc[C + c] += double(d) * ((double(ystar[c]) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
-             }
-           });
-           const BnGrad bg = bn_grad(t, sums, gamma, grad_or_null(gamma), grad_or_null(beta));
-           if (!gf && !gw) return;
+// Backward, with g = dL/dh (B N, C) and H the forward's output; gradients accumulate, may be null.
+// At each row's argmax edge dv = g · leaky'(h); BN's coefficients from [Σ dv | Σ dv x̂]; then in
+// closed form from per-point sums (no per-edge gradient is stored), with dy_ij = k (dv_ij − mg − x̂_ij mgx):
+//   dP_r = Σ_j dy_rj,   dQ_j = Σ_{i: j ∈ N(i)} dy_ij,   d wcat = dpqᵀ f,   df = dpq wcat.
+static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const float* H, float* gf, float* gw,
+                               float* ggamma, float* gbeta) {
+  const int64_t B = s.B, N = s.N, D = s.D, C = s.C, k = s.k, rows = s.rows;
+  const float slope = s.slope;
+  const BnTerms& t = s.t;
+  const float* PQ = s.pq.data();
+  const int32_t* NB = s.nbr.data();
+  // One pass per row: A[r, c], the first neighbour slot whose value is the output (NaN: the
+  // first NaN; slots visited last to first, so the lowest match is written last) and y* =
+  // P_r + Q_A there; then dv = dL/d(BN output) at that edge, and sums = [Σ dv | Σ dv x̂].
+  // The same walk sums the neighbours' Q: SQ_r = Σ_{j ∈ N(r)} Q_j, for dP below.
+  std::vector<uint16_t> arg(size_t(rows * C));
+  std::vector<float> dv(size_t(rows * C)), SQ(size_t(rows * C));
+  uint16_t* A = arg.data();
+  const std::vector<double> sums = channel_sums(rows, 2 * C, [&](int64_t r, double* acc) {
+    const float *scale = t.scale.data(), *shift = t.shift.data();
+    const float *p = PQ + r * 2 * C, *h = H + r * C;
+    uint16_t* a = A + r * C;
+    float *ystar = scratch(C), *sq = SQ.data() + r * C;
+    for (int64_t j = k - 1; j >= 0; --j) {
+      const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
+      for (int64_t c = 0; c < C; ++c) sq[c] += q[c];  // own loop: keeps the next one vectorised
+      for (int64_t c = 0; c < C; ++c) {
+        const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
+        const bool hit = v == h[c] || (v != v && h[c] != h[c]);
+        a[c] = hit ? uint16_t(j) : a[c];
+        ystar[c] = hit ? p[c] + q[c] : ystar[c];
+      }
+    }
+    for (int64_t c = 0; c < C; ++c) {
+      const float d = g[r * C + c] * (h[c] > 0.0f ? 1.0f : slope);  // leaky keeps the sign
+      dv[size_t(r * C + c)] = d;
+      acc[c] += d;
+      acc[C + c] += double(d) * ((double(ystar[c]) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
+    }
+  });
+  const BnGrad bg = bn_grad(t, sums, s.gamma.data(), ggamma, gbeta);
+  if (!gf && !gw) return;
 
-           // Per target point j: cnt_j incoming edges, G_j = Σ dv routed to j, SP_j = Σ_{i→j} P_i.
-           // One task per (shape, block of 64 channels) walks all edges in order: no write conflicts.
-           // Float sums of ~k terms: these are the small correction terms of the BN backward.
-           const int64_t blocks = (C + 63) / 64;
-           std::vector<float> G(size_t(rows * C), 0.0f), SP(size_t(rows * C), 0.0f);
-           parallel_for(B * blocks, 1, [&](int64_t t0, int64_t t1) {
-             for (int64_t task = t0; task < t1; ++task) {
-               const int64_t b = task / blocks, c0 = (task % blocks) * 64, c1 = std::min(C, c0 + 64);
-               for (int64_t r = b * N; r < (b + 1) * N; ++r) {
-                 const float* p = PQ + r * 2 * C;
-                 for (int64_t j = 0; j < k; ++j) {
-                   float* sp = SP.data() + int64_t(NB[r * k + j]) * C;
-                   for (int64_t c = c0; c < c1; ++c) sp[c] += p[c];
-                 }
-                 for (int64_t c = c0; c < c1; ++c) G[size_t(int64_t(NB[r * k + A[r * C + c]]) * C + c)] += dv[size_t(r * C + c)];
-               }
-             }
-           });
-           // dP_r = k (dv_r − k mg − mgx rstd (k (P_r − mean) + Σ_j Q_j)),
-           // dQ_j = k (G_j − cnt_j mg − mgx rstd (SP_j + cnt_j (Q_j − mean))).
-           std::vector<float> dpq(size_t(rows * 2 * C));
-           parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-             for (int64_t r = r0; r < r1; ++r) {
-               const float *p = PQ + r * 2 * C, *sq = SQ.data() + r * C;
-               const double kk = double(k), nj = double((*cnt)[size_t(r)]);
-               for (int64_t c = 0; c < C; ++c) {
-                 const size_t cc = size_t(c);
-                 const double m = t.mean[cc], rs = t.rstd[cc];
-                 dpq[size_t(r * 2 * C + c)] = float(
-                     bg.k[cc] * (dv[size_t(r * C + c)] - kk * bg.mg[cc] - bg.mgx[cc] * rs * (kk * (p[c] - m) + sq[c])));
-                 dpq[size_t(r * 2 * C + C + c)] =
-                     float(bg.k[cc] * (G[size_t(r * C + c)] - nj * bg.mg[cc] -
-                                       bg.mgx[cc] * rs * (SP[size_t(r * C + c)] + nj * (p[C + c] - m))));
-               }
-             }
-           });
-           if (gw) {  // d wcat = dpqᵀ f;  dW1 = d(W1 − W2),  dW2 = dW2' − d(W1 − W2)
-             std::vector<float> dw(size_t(2 * C * D));
-             Gemm{.trans_a = true, .M = 2 * C, .N = D, .K = rows, .accumulate = false}.run(dpq.data(), feat.data(),
-                                                                                          dw.data());
-             for (int64_t c = 0; c < C; ++c)
-               for (int64_t d = 0; d < D; ++d) {
-                 const float da = dw[size_t(c * D + d)], db = dw[size_t((C + c) * D + d)];
-                 gw[c * 2 * D + d] += da;
-                 gw[c * 2 * D + D + d] += db - da;
-               }
-           }
-           if (gf) Gemm{.M = rows, .N = D, .K = 2 * C}.run(dpq.data(), wcat->data(), gf);  // df = dpq wcat
-         });
+  // Per target point j: cnt_j incoming edges, G_j = Σ dv routed to j, SP_j = Σ_{i→j} P_i.
+  // One task per (shape, block of 64 channels) walks all edges in order: no write conflicts.
+  // Float sums of ~k terms: these are the small correction terms of the BN backward.
+  const int64_t blocks = (C + 63) / 64;
+  std::vector<float> G(size_t(rows * C), 0.0f), SP(size_t(rows * C), 0.0f);
+  parallel_for(B * blocks, 1, [&](int64_t t0, int64_t t1) {
+    for (int64_t task = t0; task < t1; ++task) {
+      const int64_t b = task / blocks, c0 = (task % blocks) * 64, c1 = std::min(C, c0 + 64);
+      for (int64_t r = b * N; r < (b + 1) * N; ++r) {
+        const float* p = PQ + r * 2 * C;
+        for (int64_t j = 0; j < k; ++j) {
+          float* sp = SP.data() + int64_t(NB[r * k + j]) * C;
+          for (int64_t c = c0; c < c1; ++c) sp[c] += p[c];
+        }
+        for (int64_t c = c0; c < c1; ++c) G[size_t(int64_t(NB[r * k + A[r * C + c]]) * C + c)] += dv[size_t(r * C + c)];
+      }
+    }
+  });
+  // Summing dy_ij = k (dv_ij − mg − mgx rstd (P_i + Q_j − mean)) over an edge set gives
+  // dP_r = k (dv_r − k mg − mgx rstd (k (P_r − mean) + Σ_j Q_j)),
+  // dQ_j = k (G_j − cnt_j mg − mgx rstd (SP_j + cnt_j (Q_j − mean))).
+  std::vector<float> dpq(size_t(rows * 2 * C));
+  parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+    for (int64_t r = r0; r < r1; ++r) {
+      const float *p = PQ + r * 2 * C, *sq = SQ.data() + r * C;
+      const double kk = double(k), nj = double(s.cnt[size_t(r)]);
+      for (int64_t c = 0; c < C; ++c) {
+        const size_t cc = size_t(c);
+        const double m = t.mean[cc], rs = t.rstd[cc];
+        dpq[size_t(r * 2 * C + c)] = float(
+            bg.k[cc] * (dv[size_t(r * C + c)] - kk * bg.mg[cc] - bg.mgx[cc] * rs * (kk * (p[c] - m) + sq[c])));
+        dpq[size_t(r * 2 * C + C + c)] =
+            float(bg.k[cc] * (G[size_t(r * C + c)] - nj * bg.mg[cc] -
+                              bg.mgx[cc] * rs * (SP[size_t(r * C + c)] + nj * (p[C + c] - m))));
+      }
+    }
+  });
+  if (gw) {  // d wcat = dpqᵀ f;  dW1 = d(W1 − W2),  dW2 = dW2' − d(W1 − W2)
+    std::vector<float> dw(size_t(2 * C * D));
+    Gemm{.trans_a = true, .M = 2 * C, .N = D, .K = rows, .accumulate = false}.run(dpq.data(), s.feat.data(),
+                                                                                 dw.data());
+    for (int64_t c = 0; c < C; ++c)
+      for (int64_t d = 0; d < D; ++d) {
+        const float da = dw[size_t(c * D + d)], db = dw[size_t((C + c) * D + d)];
+        gw[c * 2 * D + d] += da;
+        gw[c * 2 * D + D + d] += db - da;
+      }
+  }
+  if (gf) Gemm{.M = rows, .N = D, .K = 2 * C}.run(dpq.data(), s.wcat.data(), gf);  // df = dpq wcat
+}
+
+Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn, float slope) {
+  QLOSS_CHECK(feat.rank() == 3, "edge_conv: features of shape ", feat.shape().str(), ", expected [B, N, D]");
+  const int64_t B = feat.size(0), N = feat.size(1), D = feat.size(2), C = conv.out_channels;
+  QLOSS_CHECK(neighbours.shape.rank == 3 && neighbours.shape[0] == B && neighbours.shape[1] == N,
+              "edge_conv: neighbours of shape ", neighbours.shape.str(), " for features ", feat.shape().str());
+  const int64_t k = neighbours.shape[2], rows = B * N;
+  QLOSS_CHECK(k >= 1 && k <= 65535, "edge_conv: k = ", k, " must be in [1, 65535]");
+  QLOSS_CHECK(conv.in_channels == 2 * D && !conv.bias.defined() && bn.channels == C, "edge_conv: a conv ",
+              conv.weight.shape().str(), " and BN of ", bn.channels, " channels do not fit features of ", D,
+              " channels (the conv must be 2D -> C without bias)");
+  EdgeConvSaved s{feat, conv.weight, bn.weight, std::vector<int32_t>(size_t(rows * k)), std::vector<int32_t>(size_t(rows), 0),
+                  {}, {}, {}, B, N, D, C, k, rows, slope};
+  for (int64_t e = 0; e < rows * k; ++e) {
+    const int64_t j = neighbours.data[size_t(e)];
+    QLOSS_CHECK(j >= 0 && j < N, "edge_conv: neighbour index ", j, " out of range [0, ", N, ")");
+    s.nbr[size_t(e)] = int32_t((e / (N * k)) * N + j);
+  }
+  for (int64_t e = 0; e < rows * k; ++e) ++s.cnt[size_t(s.nbr[size_t(e)])];
+  Tensor h = empty_like_shape({B, N, C});
+  edge_conv_forward(s, feat.data(), conv.weight.data(), bn_layer(bn), h.data());
+  record(h, Op::edge_conv, {feat, conv.weight, bn.weight, bn.bias}, [s = std::move(s), beta = bn.bias](TensorImpl& out) {
+    edge_conv_backward(s, out.grad.data(), out.data.data(), grad_or_null(s.feat), grad_or_null(s.weight),
+                       grad_or_null(s.gamma), grad_or_null(beta));
+  });
   return h;
 }
 
-Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope) {
-  QLOSS_CHECK(x.rank() == 3, "conv_bn_lrelu_max: input of shape ", x.shape().str(), ", expected [B, N, D]");
-  const int64_t B = x.size(0), N = x.size(1), D = x.size(2), C = conv.out_channels, rows = B * N;
-  QLOSS_CHECK(conv.in_channels == D && !conv.bias.defined() && bn.channels == C, "conv_bn_lrelu_max: a conv ",
-              conv.weight.shape().str(), " and BN of ", bn.channels, " channels do not fit input ", x.shape().str());
-  QLOSS_CHECK(N >= 1, "conv_bn_lrelu_max: no points");
-  // y (B N, C) = x Wᵀ, for the statistics and the max; only its values at the argmax outlive the
-  // forward.
+// ---- conv_bn_lrelu_max (the head): x (B, N, D) -> out (B, C) = max over points of LeakyReLU(BN(x Wᵀ)).
+
+// What the backward needs: x, W, γ, the argmax point and the conv output there, the BN terms.
+struct HeadSaved {
+  Tensor x, weight, gamma;
+  std::vector<int32_t> arg;   // (B, C): the point of the max
+  std::vector<float> yarg;    // (B, C): y = x Wᵀ at that point
+  BnTerms t;
+  int64_t B, N, D, C, rows;
+  float slope;
+};
+
+// Forward: y (B N, C) = x Wᵀ, the BN statistics of y, the max over points of leaky(BN(y)) into out
+// (B, C); keeps only the argmax and y there (B·C values), not the (B N, C) matrix.
+static void conv_bn_lrelu_max_forward(HeadSaved& s, const float* x, const float* W, const BnLayer& bn, float* out) {
+  const int64_t B = s.B, N = s.N, D = s.D, C = s.C, rows = s.rows;
+  const float slope = s.slope;
   std::vector<float> y(size_t(rows * C));
-  Gemm{.trans_b = true, .M = rows, .N = C, .K = D, .accumulate = false}.run(x.data(), conv.weight.data(), y.data());
+  Gemm{.trans_b = true, .M = rows, .N = C, .K = D, .accumulate = false}.run(x, W, y.data());
   const float* Y = y.data();
-  const BnTerms t = bn_terms(
+  s.t = bn_terms(
       bn, rows,
       [&] {
         return channel_sums(rows, C, [&](int64_t r, double* acc) {
@@ -227,16 +265,16 @@ Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, flo
           }
         });
       });
+  const BnTerms& t = s.t;
 
   // out_bc = max over points of leaky(BN(y)); one task per (shape, block of 256 channels).
-  Tensor out = empty_like_shape({B, C});
-  auto arg = std::make_shared<std::vector<int32_t>>(size_t(B * C));
+  s.arg.resize(size_t(B * C));
   const int64_t blocks = (C + 255) / 256;
   parallel_for(B * blocks, 1, [&](int64_t t0, int64_t t1) {
     for (int64_t task = t0; task < t1; ++task) {
       const int64_t b = task / blocks, c0 = (task % blocks) * 256, c1 = std::min(C, c0 + 256);
-      float* best = out.data() + b * C;
-      int32_t* a = arg->data() + b * C;
+      float* best = out + b * C;
+      int32_t* a = s.arg.data() + b * C;
       for (int64_t i = 0; i < N; ++i) {
         const float* yr = Y + (b * N + i) * C;
         for (int64_t c = c0; c < c1; ++c) {
@@ -246,123 +284,140 @@ Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, flo
       }
     }
   });
-
-  // The backward needs y only at the argmax: keep those B·C values, not the (B N, C) matrix.
-  auto yarg = std::make_shared<std::vector<float>>(size_t(B * C));
+  s.yarg.resize(size_t(B * C));
   for (int64_t b = 0; b < B; ++b)
-    for (int64_t c = 0; c < C; ++c) (*yarg)[size_t(b * C + c)] = Y[(b * N + (*arg)[size_t(b * C + c)]) * C + c];
+    for (int64_t c = 0; c < C; ++c) s.yarg[size_t(b * C + c)] = Y[(b * N + s.arg[size_t(b * C + c)]) * C + c];
+}
 
-  const Tensor weight = conv.weight, gamma = bn.weight, beta = bn.bias;
-  record(out, "conv_bn_lrelu_max", {x, weight, gamma, beta},
-         [x, weight, gamma, beta, yarg, arg, t, B, N, D, C, rows, slope](TensorImpl& o) {
-           const float *g = o.grad.data(), *W = weight.data(), *X = x.data();
-           const int32_t* A = arg->data();
-           float *gx = grad_or_null(x), *gw = grad_or_null(weight);
-           std::vector<double> sums(size_t(2 * C), 0.0);
-           std::vector<float> kd(size_t(B * C));  // dy at the argmax, less the dense terms: k_c g'_bc
-           for (int64_t b = 0; b < B; ++b)
-             for (int64_t c = 0; c < C; ++c) {
-               const float yv = (*yarg)[size_t(b * C + c)];
-               const float v = yv * t.scale[size_t(c)] + t.shift[size_t(c)];
-               const float d = g[b * C + c] * (v > 0.0f ? 1.0f : slope);
-               kd[size_t(b * C + c)] = d;
-               sums[size_t(c)] += d;
-               sums[size_t(C + c)] += double(d) * ((double(yv) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
-             }
-           const BnGrad bg = bn_grad(t, sums, gamma, grad_or_null(gamma), grad_or_null(beta));
-           if (!gx && !gw) return;
-           const bool dense = t.training;  // eval mode: α = β = 0, dy is the sparse part alone
-           // dy_rc = k_c g_rc + α_c + β_c (y_rc − μ_c): sparse (g is nonzero at the argmax only),
-           // constant, and linear in the centred input, since y_r − μ = (x_r − x̄) Wᵀ. So neither dy
-           // nor a (B N, C) product is formed:
-           //   dW = Σ_b k g x_(b, argmax) + α (n x̄)ᵀ + diag(β) W S,   S = Σ_r (x_r − x̄)ᵀ (x_r − x̄)
-           //   dx_r = Σ_{c: argmax = r} k_c g_bc W_c + αᵀ W + (x_r − x̄) Wᵀ diag(β) W
-           // — two D x D products over the rows instead of two C x D ones (C = 1024, D = 320 in
-           // the paper model), exact up to rounding; centring keeps the sums free of cancellation.
-           std::vector<float> alpha(static_cast<size_t>(C)), betac(static_cast<size_t>(C));
-           for (int64_t c = 0; c < C; ++c) {
-             const size_t cc = size_t(c);
-             for (int64_t b = 0; b < B; ++b) kd[size_t(b * C + c)] = float(bg.k[cc] * kd[size_t(b * C + c)]);
-             alpha[cc] = float(-bg.k[cc] * bg.mg[cc]);
-             betac[cc] = float(-bg.k[cc] * bg.mgx[cc] * t.rstd[cc]);
-           }
-           // The dense terms (training only): x̄, the centred input and the D x D products.
-           std::vector<float> xsumf, xc, WS, M, constant;
-           if (dense) {
-             const std::vector<double> xsum = channel_sums(rows, D, [&](int64_t r, double* acc) {
-               for (int64_t d = 0; d < D; ++d) acc[d] += X[r * D + d];
-             });
-             std::vector<float> xbar(static_cast<size_t>(D));
-             xsumf.resize(size_t(D));
-             for (int64_t d = 0; d < D; ++d)
-               xbar[size_t(d)] = float(xsum[size_t(d)] / double(rows)), xsumf[size_t(d)] = float(xsum[size_t(d)]);
-             xc.resize(size_t(rows * D));
-             parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-               for (int64_t r = r0; r < r1; ++r)
-                 for (int64_t d = 0; d < D; ++d) xc[size_t(r * D + d)] = X[r * D + d] - xbar[size_t(d)];
-             });
-             if (gw) {  // WS = W S
-               std::vector<float> S(size_t(D * D));
-               WS.resize(size_t(C * D));
-               Gemm{.trans_a = true, .M = D, .N = D, .K = rows, .accumulate = false}.run(xc.data(), xc.data(),
-                                                                                           S.data());
-               Gemm{.M = C, .N = D, .K = D, .accumulate = false}.run(W, S.data(), WS.data());
-             }
-             if (gx) {  // M = Wᵀ diag(β) W, constant = αᵀ W
-               std::vector<float> WB(size_t(C * D));
-               M.resize(size_t(D * D));
-               constant.assign(size_t(D), 0.0f);
-               for (int64_t c = 0; c < C; ++c)
-                 for (int64_t d = 0; d < D; ++d) {
-                   WB[size_t(c * D + d)] = betac[size_t(c)] * W[c * D + d];
-                   constant[size_t(d)] += alpha[size_t(c)] * W[c * D + d];
-                 }
-               Gemm{.trans_a = true, .M = D, .N = D, .K = C, .accumulate = false}.run(W, WB.data(), M.data());
-             }
-           }
-           if (gw)
-             parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
-               for (int64_t c = c0; c < c1; ++c) {
-                 float* row = gw + c * D;
-                 if (dense) {
-                   const float* ws = WS.data() + c * D;
-                   const float bc = betac[size_t(c)], ac = alpha[size_t(c)];
-                   for (int64_t d = 0; d < D; ++d) row[d] += bc * ws[d] + ac * xsumf[size_t(d)];
-                 }
-                 for (int64_t b = 0; b < B; ++b) {
-                   const float kv = kd[size_t(b * C + c)];
-                   const float* xr = X + (b * N + A[b * C + c]) * D;
-                   for (int64_t d = 0; d < D; ++d) row[d] += kv * xr[d];
-                 }
-               }
-             });
-           if (gx) {
-             if (dense) {
-               Gemm{.M = rows, .N = D, .K = D}.run(xc.data(), M.data(), gx);
-               parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-                 for (int64_t r = r0; r < r1; ++r)
-                   for (int64_t d = 0; d < D; ++d) gx[r * D + d] += constant[size_t(d)];
-               });
-             }
-             // The sparse part: one task per shape, channels in order (several channels may share
-             // an argmax row).
-             parallel_for(B, 1, [&](int64_t b0, int64_t b1) {
-               for (int64_t b = b0; b < b1; ++b)
-                 for (int64_t c = 0; c < C; ++c) {
-                   const float kv = kd[size_t(b * C + c)];
-                   float* xr = gx + (b * N + A[b * C + c]) * D;
-                   for (int64_t d = 0; d < D; ++d) xr[d] += kv * W[c * D + d];
-                 }
-             });
-           }
-         });
+// Backward, with g = dL/dout (B, C); gradients accumulate and may be null. BN's backward with g at
+// the argmax point only: dy_rc = k_c g'_rc + α_c + β_c (y_rc − μ_c) — sparse (g' is nonzero at the
+// argmax only), constant, and linear in the centred input, since y_r − μ = (x_r − x̄) Wᵀ. So neither
+// dy nor a (B N, C) product is formed:
+//   dW = Σ_b k g x_(b, argmax) + α (n x̄)ᵀ + diag(β) W S,   S = Σ_r (x_r − x̄)ᵀ (x_r − x̄)
+//   dx_r = Σ_{c: argmax = r} k_c g_bc W_c + αᵀ W + (x_r − x̄) Wᵀ diag(β) W
+// — two D x D products over the rows instead of two C x D ones (C = 1024, D = 320 in the paper
+// model), exact up to rounding; centring keeps the sums free of cancellation.
+static void conv_bn_lrelu_max_backward(const HeadSaved& s, const float* g, float* gx, float* gw, float* ggamma,
+                                       float* gbeta) {
+  const int64_t B = s.B, N = s.N, D = s.D, C = s.C, rows = s.rows;
+  const float slope = s.slope;
+  const BnTerms& t = s.t;
+  const float *W = s.weight.data(), *X = s.x.data();
+  const int32_t* A = s.arg.data();
+  std::vector<double> sums(size_t(2 * C), 0.0);
+  std::vector<float> kd(size_t(B * C));  // dy at the argmax, less the dense terms: k_c g'_bc
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t c = 0; c < C; ++c) {
+      const float yv = s.yarg[size_t(b * C + c)];
+      const float v = yv * t.scale[size_t(c)] + t.shift[size_t(c)];
+      const float d = g[b * C + c] * (v > 0.0f ? 1.0f : slope);
+      kd[size_t(b * C + c)] = d;
+      sums[size_t(c)] += d;
+      sums[size_t(C + c)] += double(d) * ((double(yv) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
+    }
+  const BnGrad bg = bn_grad(t, sums, s.gamma.data(), ggamma, gbeta);
+  if (!gx && !gw) return;
+  const bool dense = t.training;  // eval mode: α = β = 0, dy is the sparse part alone
+  std::vector<float> alpha(static_cast<size_t>(C)), betac(static_cast<size_t>(C));
+  for (int64_t c = 0; c < C; ++c) {
+    const size_t cc = size_t(c);
+    for (int64_t b = 0; b < B; ++b) kd[size_t(b * C + c)] = float(bg.k[cc] * kd[size_t(b * C + c)]);
+    alpha[cc] = float(-bg.k[cc] * bg.mg[cc]);
+    betac[cc] = float(-bg.k[cc] * bg.mgx[cc] * t.rstd[cc]);
+  }
+  // The dense terms (training only): x̄, the centred input and the D x D products.
+  std::vector<float> xsumf, xc, WS, M, constant;
+  if (dense) {
+    const std::vector<double> xsum = channel_sums(rows, D, [&](int64_t r, double* acc) {
+      for (int64_t d = 0; d < D; ++d) acc[d] += X[r * D + d];
+    });
+    std::vector<float> xbar(static_cast<size_t>(D));
+    xsumf.resize(size_t(D));
+    for (int64_t d = 0; d < D; ++d)
+      xbar[size_t(d)] = float(xsum[size_t(d)] / double(rows)), xsumf[size_t(d)] = float(xsum[size_t(d)]);
+    xc.resize(size_t(rows * D));
+    parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+      for (int64_t r = r0; r < r1; ++r)
+        for (int64_t d = 0; d < D; ++d) xc[size_t(r * D + d)] = X[r * D + d] - xbar[size_t(d)];
+    });
+    if (gw) {  // WS = W S
+      std::vector<float> S(size_t(D * D));
+      WS.resize(size_t(C * D));
+      Gemm{.trans_a = true, .M = D, .N = D, .K = rows, .accumulate = false}.run(xc.data(), xc.data(),
+                                                                                  S.data());
+      Gemm{.M = C, .N = D, .K = D, .accumulate = false}.run(W, S.data(), WS.data());
+    }
+    if (gx) {  // M = Wᵀ diag(β) W, constant = αᵀ W
+      std::vector<float> WB(size_t(C * D));
+      M.resize(size_t(D * D));
+      constant.assign(size_t(D), 0.0f);
+      for (int64_t c = 0; c < C; ++c)
+        for (int64_t d = 0; d < D; ++d) {
+          WB[size_t(c * D + d)] = betac[size_t(c)] * W[c * D + d];
+          constant[size_t(d)] += alpha[size_t(c)] * W[c * D + d];
+        }
+      Gemm{.trans_a = true, .M = D, .N = D, .K = C, .accumulate = false}.run(W, WB.data(), M.data());
+    }
+  }
+  if (gw)
+    parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
+      for (int64_t c = c0; c < c1; ++c) {
+        float* row = gw + c * D;
+        if (dense) {
+          const float* ws = WS.data() + c * D;
+          const float bc = betac[size_t(c)], ac = alpha[size_t(c)];
+          for (int64_t d = 0; d < D; ++d) row[d] += bc * ws[d] + ac * xsumf[size_t(d)];
+        }
+        for (int64_t b = 0; b < B; ++b) {
+          const float kv = kd[size_t(b * C + c)];
+          const float* xr = X + (b * N + A[b * C + c]) * D;
+          for (int64_t d = 0; d < D; ++d) row[d] += kv * xr[d];
+        }
+      }
+    });
+  if (gx) {
+    if (dense) {
+      Gemm{.M = rows, .N = D, .K = D}.run(xc.data(), M.data(), gx);
+      parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+        for (int64_t r = r0; r < r1; ++r)
+          for (int64_t d = 0; d < D; ++d) gx[r * D + d] += constant[size_t(d)];
+      });
+    }
+    // The sparse part: one task per shape, channels in order (several channels may share
+    // an argmax row).
+    parallel_for(B, 1, [&](int64_t b0, int64_t b1) {
+      for (int64_t b = b0; b < b1; ++b)
+        for (int64_t c = 0; c < C; ++c) {
+          const float kv = kd[size_t(b * C + c)];
+          float* xr = gx + (b * N + A[b * C + c]) * D;
+          for (int64_t d = 0; d < D; ++d) xr[d] += kv * W[c * D + d];
+        }
+    });
+  }
+}
+
+Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope) {
+  QLOSS_CHECK(x.rank() == 3, "conv_bn_lrelu_max: input of shape ", x.shape().str(), ", expected [B, N, D]");
+  const int64_t B = x.size(0), N = x.size(1), D = x.size(2), C = conv.out_channels, rows = B * N;
+  QLOSS_CHECK(conv.in_channels == D && !conv.bias.defined() && bn.channels == C, "conv_bn_lrelu_max: a conv ",
+              conv.weight.shape().str(), " and BN of ", bn.channels, " channels do not fit input ", x.shape().str());
+  QLOSS_CHECK(N >= 1, "conv_bn_lrelu_max: no points");
+  HeadSaved s{x, conv.weight, bn.weight, {}, {}, {}, B, N, D, C, rows, slope};
+  Tensor out = empty_like_shape({B, C});
+  conv_bn_lrelu_max_forward(s, x.data(), conv.weight.data(), bn_layer(bn), out.data());
+  record(out, Op::conv_bn_lrelu_max, {x, conv.weight, bn.weight, bn.bias}, [s = std::move(s), beta = bn.bias](TensorImpl& o) {
+    conv_bn_lrelu_max_backward(s, o.grad.data(), grad_or_null(s.x), grad_or_null(s.weight), grad_or_null(s.gamma),
+                               grad_or_null(beta));
+  });
   return out;
 }
 
-// Composed exactly as the PyTorch reference: gather the neighbours, stack [f_i, f_j − f_i],
-// permute to (B, 2D, N, k), conv, BN, LeakyReLU, max over k.
-Tensor edge_conv_composed(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn,
-                          float slope) {
+// ---- The references, composed from core ops exactly as the PyTorch model writes the layers.
+
+// Gather the neighbours, stack [f_i, f_j − f_i], permute to (B, 2D, N, k), conv, BN, LeakyReLU,
+// max over k, back to channels last.
+Tensor edge_conv_reference(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn,
+                           float slope) {
   const int64_t B = feat.size(0), N = feat.size(1), D = feat.size(2), k = neighbours.shape[2];
   std::vector<int64_t> nbr(neighbours.data.size()), self(neighbours.data.size());
   for (size_t e = 0; e < nbr.size(); ++e) {
@@ -375,7 +430,14 @@ Tensor edge_conv_composed(const Tensor& feat, const Indices& neighbours, const C
   const Tensor edges = concat({centre, sub(others, centre)}, 1);                          // (B N k, 2D)
   const Tensor e4 = permute(reshape(edges, {B, N, k, 2 * D}), {0, 3, 1, 2});             // (B, 2D, N, k)
   const Tensor h = leaky_relu(bn.forward(conv.forward(e4)), slope);                       // (B, C, N, k)
-  return max(h, 3).values;                                                                // (B, C, N)
+  return transpose(max(h, 3).values, 1, 2);                                               // (B, N, C)
+}
+
+// (B, N, D) -> transpose -> Conv2d on (B, D, N, 1) -> BN -> LeakyReLU -> max over points.
+Tensor conv_bn_lrelu_max_reference(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope) {
+  const int64_t B = x.size(0), N = x.size(1), D = x.size(2);
+  const Tensor y = leaky_relu(bn.forward(conv.forward(reshape(transpose(x, 1, 2), {B, D, N, 1}))), slope);
+  return reshape(max(y, 2).values, {B, y.size(1)});
 }
 
 }  // namespace qloss

@@ -17,23 +17,51 @@
 // Backward of both (BN training mode; g = dL/dh at the argmax, zero elsewhere, n values/channel):
 //   dγ = Σ g x̂,  dβ = Σ g,  dy = γ rstd (g − Σg/n − x̂ Σ(g x̂)/n)   (eval mode: dy = γ rstd g)
 // and for EdgeConv dP_i = Σ_j dy_ij, dQ_j = Σ_{i: j ∈ N(i)} dy_ij in closed form from per-point
-// sums (no per-edge gradient is stored). Their composed twins (edge_conv_composed below and the
-// core-op chain in tests/nn) are the test oracles; both are checked against PyTorch.
+// sums (no per-edge gradient is stored). edge_conv.cpp holds each op's saved state, *_forward and
+// *_backward side by side, and the references composed from core ops below: the test oracles
+// (tests/nn/test_fused.cpp); both are checked against PyTorch.
 #pragma once
 #include "nn/batchnorm.h"
 #include "nn/layers.h"
 
 namespace qloss {
 
-// Fused EdgeConv: feat (B, N, D), neighbours (B, N, k) -> (B, N, C), channels last.
+// Fused EdgeConv: feat (B, N, D), neighbours (B, N, k) -> (B, N, C), channels last. Updates bn's
+// running statistics and counter in training, as bn.forward does.
 Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn, float slope);
 
 // The same layer composed from core ops as the PyTorch reference writes it (gather, concat,
-// permute, conv, BN, LeakyReLU, max over k): the test oracle. Output (B, C, N).
-Tensor edge_conv_composed(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn,
-                          float slope);
+// permute, conv, BN, LeakyReLU, max over k): the test oracle. Output (B, N, C) like edge_conv.
+Tensor edge_conv_reference(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn,
+                           float slope);
 
 // Fused head: x (B, N, D) -> max over points of LeakyReLU(BN(x Wᵀ)) -> (B, C); conv without bias.
 Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope);
+
+// The head composed: transpose to (B, D, N, 1), Conv2d, BN, LeakyReLU, max over points: the oracle.
+Tensor conv_bn_lrelu_max_reference(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope);
+
+// The two blocks of the encoder as layers that own their conv and BN and compute with the fused
+// op: PyTorch's conv → bn → LeakyReLU → max in one forward. Not Modules of their own: the encoder
+// registers conv and bn under the paper's names (conv1, bn1, ...), so the state_dict is the PyTorch
+// model's.
+struct EdgeConv {
+  EdgeConv(int64_t in, int64_t out, float slope_) : conv(2 * in, out, false), bn(out), slope(slope_) {}
+  // feat (B, N, in), neighbours (B, N, k) -> (B, N, out)
+  Tensor forward(const Tensor& feat, const Indices& neighbours) { return edge_conv(feat, neighbours, conv, bn, slope); }
+
+  Conv2d conv;  // (out, 2 in, 1, 1), no bias
+  BatchNorm2d bn;
+  float slope;
+};
+
+struct EncoderHead {
+  EncoderHead(int64_t in, int64_t out, float slope_) : conv(in, out, false), bn(out), slope(slope_) {}
+  Tensor forward(const Tensor& x) { return conv_bn_lrelu_max(x, conv, bn, slope); }  // (B, N, in) -> (B, out)
+
+  Conv2d conv;  // (out, in, 1, 1), no bias
+  BatchNorm2d bn;
+  float slope;
+};
 
 }  // namespace qloss

@@ -2,29 +2,23 @@
 #include "nn/finite.h"
 
 #include <algorithm>
-#include <cmath>
-#include <cstring>
 #include <unordered_set>
 
 #include "core/error.h"
 
 namespace qloss {
 
-// Blocks of 1024 are screened without branches — a float is NaN or ±Inf exactly when its exponent
-// bits are all ones — so the scan runs at memory speed; a flagged block is then searched.
+// Blocks of 1024 are screened without branches (non_finite_bit), so the scan runs at memory speed;
+// a flagged block is then searched.
 int64_t first_non_finite(const float* data, int64_t n) {
   constexpr int64_t kBlock = 1024;
   for (int64_t b = 0; b < n; b += kBlock) {
     const int64_t e = std::min(n, b + kBlock);
     uint32_t bad = 0;
-    for (int64_t i = b; i < e; ++i) {
-      uint32_t bits;
-      std::memcpy(&bits, data + i, sizeof bits);
-      bad |= uint32_t((bits & 0x7f800000u) == 0x7f800000u);
-    }
+    for (int64_t i = b; i < e; ++i) bad |= non_finite_bit(data[i]);
     if (!bad) continue;
     for (int64_t i = b; i < e; ++i)
-      if (!std::isfinite(data[i])) return i;
+      if (non_finite_bit(data[i])) return i;
   }
   return -1;
 }

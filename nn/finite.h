@@ -3,12 +3,21 @@
 // a poisoned model never reaches a checkpoint: the last one written stays the last good state.
 #pragma once
 #include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "nn/adam.h"
 #include "nn/module.h"
 
 namespace qloss {
+
+// 1 when v is NaN or ±Inf — its exponent bits are all ones — else 0; branch-free, so loops that
+// OR it over a block vectorise (first_non_finite, Adam's update). The one NaN test of qloss.
+inline uint32_t non_finite_bit(float v) {
+  uint32_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  return uint32_t((bits & 0x7f800000u) == 0x7f800000u);
+}
 
 // The index of the first NaN or Inf among data[0 .. n), or -1 when all are finite.
 int64_t first_non_finite(const float* data, int64_t n);

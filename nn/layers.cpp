@@ -44,7 +44,7 @@ static Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) 
   if (bias.defined()) add_channel_bias(y.data(), bias.data(), B, Out, 1);  // y as (B, Out, 1)
   std::vector<Tensor> inputs{x, weight};
   if (bias.defined()) inputs.push_back(bias);
-  record(y, "linear", inputs, [x, weight, bias, B, In, Out](TensorImpl& out) {
+  record(y, Op::linear, inputs, [x, weight, bias, B, In, Out](TensorImpl& out) {
     const float* g = out.grad.data();
     if (float* gx = grad_or_null(x)) Gemm{.M = B, .N = In, .K = Out}.run(g, weight.data(), gx);
     if (float* gw = grad_or_null(weight)) Gemm{.trans_a = true, .M = Out, .N = In, .K = B}.run(g, x.data(), gw);
@@ -104,7 +104,7 @@ static Tensor conv1x1(const Tensor& x, const Tensor& weight, const Tensor& bias,
   if (bias.defined()) add_channel_bias(y.data(), bias.data(), B, Cout, L);
   std::vector<Tensor> inputs{x, weight};
   if (bias.defined()) inputs.push_back(bias);
-  record(y, "conv1x1", inputs, [x, weight, bias, B, L, Cout, Cin](TensorImpl& out) {
+  record(y, Op::conv1x1, inputs, [x, weight, bias, B, L, Cout, Cin](TensorImpl& out) {
     const float* g = out.grad.data();
     if (float* gx = grad_or_null(x))
       Gemm{.trans_a = true, .M = Cin, .N = L, .K = Cout, .batches = B, .stride_b = Cout * L, .stride_c = Cin * L}.run(

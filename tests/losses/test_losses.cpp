@@ -1,8 +1,9 @@
-// test_losses.cpp: gradchecks of every loss, Chamfer against brute force, the properties the
+// test_losses.cpp: the gradcheck table of every loss (and of every op of losses/), Chamfer against brute force, the properties the
 // paper's losses must have, and bad input.
 #include <doctest/doctest.h>
 
 #include <limits>
+#include <optional>
 
 #include "core/error.h"
 #include "core/ops.h"
@@ -101,10 +102,34 @@ TEST_CASE("chamfer: a set against itself is 0 and matches every point to itself"
   for (int64_t i = 0; i < 200; ++i) CHECK(c.x_to_y.data[size_t(i)] == i % 100);
 }
 
+// The gradcheck table of losses/: one row per check, naming the op whose graph it checks (the three
+// fused errors of core/op_list.h) or none for a composition of core ops (Chamfer, L1, the sum).
+struct LossRow {
+  const char* name;
+  std::optional<Op> op;
+  OpFn f;
+  uint64_t seed;
+  float eps;
+};
+
+static std::vector<LossRow> loss_rows(const LossTargets& T) {
+  using V = const std::vector<Tensor>&;
+  const LossWeights w = parse_loss_weights("chamfer=1,quadric=0.5,surface=0.3,normal=0.2,l1=0.1");
+  return {
+      {"chamfer", std::nullopt, [&T](V in) { return chamfer(T.points, in[0], Reduction::PaperSum).loss; }, 1, 1e-3f},
+      {"chamfer_mean", std::nullopt, [](V in) { return chamfer(in[0], random_points(2, 9, 4), Reduction::Mean).loss; }, 2,
+       1e-3f},
+      {"quadric", Op::quadric_error, [&T](V in) { return quadric_error(in[0], T.quadrics); }, 3, 1e-2f},
+      {"surface", Op::surface_error, [&T](V in) { return surface_error(in[0], T.points, T.meshes); }, 4, 1e-3f},
+      {"normal", Op::normal_error, [&T](V in) { return normal_error(in[0], T.points, T.normals, T.meshes); }, 5, 1e-3f},
+      {"l1", std::nullopt, [&T](V in) { return l1_loss(in[0], T.points, Reduction::PaperSum); }, 6, 1e-3f},
+      {"combined", std::nullopt, [&T, w](V in) { return combined_loss(in[0], T, w, Reduction::PaperSum).total; }, 7, 1e-3f},
+  };
+}
+
 TEST_CASE("gradcheck: every loss") {
   Octahedron oct(2);
   const LossTargets& T = oct.targets;
-  using V = const std::vector<Tensor>&;
   // Y near the octahedron's vertices, so the matched points and their gradients are well defined.
   std::vector<float> y;
   Rng rng(9, 0);
@@ -113,18 +138,17 @@ TEST_CASE("gradcheck: every loss") {
       for (int k = 0; k < 3; ++k)  // offsets of 0.02 to 0.15 keep |x - y| away from L1's kink
         y.push_back(T.points.data()[(b * 6 + t) * 3 + k] * 0.8f + (rng.below(2) ? 1.0f : -1.0f) * rng.uniform(0.02f, 0.15f));
   Tensor Y = Tensor::from({2, 6, 3}, y, true);
-  SUBCASE("chamfer") {
-    gradcheck([&](V in) { return chamfer(T.points, in[0], Reduction::PaperSum).loss; }, {Y}, 1, 1e-3f);
-    gradcheck([&](V in) { return chamfer(in[0], random_points(2, 9, 4), Reduction::Mean).loss; }, {Y}, 2, 1e-3f);
+  for (const LossRow& row : loss_rows(T)) {
+    SUBCASE(row.name) { gradcheck(row.f, {Y}, row.seed, row.eps, 2e-3, 1e-2, row.op); }
   }
-  SUBCASE("quadric") { gradcheck([&](V in) { return quadric_error(in[0], T.quadrics); }, {Y}, 3); }
-  SUBCASE("surface") { gradcheck([&](V in) { return surface_error(in[0], T.points, T.meshes); }, {Y}, 4, 1e-3f); }
-  SUBCASE("normal") { gradcheck([&](V in) { return normal_error(in[0], T.points, T.normals, T.meshes); }, {Y}, 5, 1e-3f); }
-  SUBCASE("l1") { gradcheck([&](V in) { return l1_loss(in[0], T.points, Reduction::PaperSum); }, {Y}, 6, 1e-3f); }
-  SUBCASE("combined") {
-    const LossWeights w = parse_loss_weights("chamfer=1,quadric=0.5,surface=0.3,normal=0.2,l1=0.1");
-    gradcheck([&](V in) { return combined_loss(in[0], T, w, Reduction::PaperSum).total; }, {Y}, 7, 1e-3f);
-  }
+}
+
+TEST_CASE("gradcheck: every op of losses/ has a row") {
+  Octahedron oct(1);
+  std::vector<Op> covered;
+  for (const LossRow& row : loss_rows(oct.targets))
+    if (row.op) covered.push_back(*row.op);
+  check_every_op_has_a_row(OpLayer::losses, covered);
 }
 
 TEST_CASE("quadric: 0 on the input vertices, and its gradient on a flat region is along the normal") {

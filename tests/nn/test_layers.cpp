@@ -1,5 +1,6 @@
-// test_layers.cpp: gradchecks of the nn layers, the fused BatchNorm against its composed twin,
-// module names and parameter counts, initialisation, StepLR.
+// test_layers.cpp: the BatchNorm op against its reference (batch_norm_reference), Linear against
+// its composition, module names and parameter counts, initialisation, Adam, the NaN scan, StepLR.
+// The layers' gradchecks are rows of test_gradcheck_nn.cpp.
 #include <doctest/doctest.h>
 
 #include "core/autograd.h"
@@ -11,43 +12,6 @@
 #include "tests/core/gradcheck.h"
 
 namespace qloss::test {
-
-// BatchNorm in training mode composed from core ops: the oracle of the fused kernel.
-static Tensor batch_norm_composed(const Tensor& x, const Tensor& w, const Tensor& b, float eps) {
-  const int64_t B = x.size(0), C = x.size(1), L = x.numel() / (B * C);
-  Tensor x3 = reshape(x, {B, C, L});
-  Tensor mu = mean(mean(x3, 2, true), 0, true);                     // (1, C, 1)
-  Tensor d = sub(x3, mu);
-  Tensor var = mean(mean(square(d), 2, true), 0, true);             // biased
-  Tensor y = div(d, sqrt(add_scalar(var, eps)));
-  y = add(mul(y, reshape(w, {C, 1})), reshape(b, {C, 1}));
-  return reshape(y, x.shape().vec());
-}
-
-TEST_CASE("gradcheck: batch_norm in training and eval mode") {
-  for (bool training : {true, false}) {
-    Rng rng(11, training);
-    Tensor x = random_input({4, 3, 5}, Domain::Any, rng), w = random_input({3}, Domain::Positive, rng),
-           b = random_input({3}, Domain::Any, rng);
-    Tensor rm = Tensor::from({3}, {0.1f, -0.2f, 0.3f}), rv = Tensor::from({3}, {0.5f, 1.5f, 2.0f});
-    gradcheck([&](const std::vector<Tensor>& in) { return batch_norm(in[0], in[1], in[2], rm, rv, training, 0.1f, 1e-5f); },
-              {x, w, b}, 21, 1e-2f);
-  }
-}
-
-TEST_CASE("gradcheck: Linear, Conv1d and Conv2d modules") {
-  Rng rng(12, 0);
-  Linear lin(4, 3);
-  Conv1d c1(3, 2);
-  Conv2d c2(3, 2, false);
-  for (Module* m : std::vector<Module*>{&lin, &c1, &c2}) init_parameters(*m, InitScheme::PyTorch, rng);
-  gradcheck([&](const std::vector<Tensor>& in) { return lin.forward(in[0]); },
-            {random_input({2, 4}, Domain::Any, rng), lin.weight, lin.bias}, 31);
-  gradcheck([&](const std::vector<Tensor>& in) { return c1.forward(in[0]); },
-            {random_input({2, 3, 5}, Domain::Any, rng), c1.weight, c1.bias}, 32);
-  gradcheck([&](const std::vector<Tensor>& in) { return c2.forward(in[0]); },
-            {random_input({2, 3, 2, 4}, Domain::Any, rng), c2.weight}, 33);
-}
 
 TEST_CASE("Linear: the one-op forward equals its composition, with and without bias") {
   Rng rng(14, 0);
@@ -80,7 +44,7 @@ TEST_CASE("batch_norm: the fused kernel equals its composition") {
   Tensor w1 = random_input({6}, Domain::Positive, rng), w2 = detach(w1).set_requires_grad(true);
   Tensor b1 = random_input({6}, Domain::Any, rng), b2 = detach(b1).set_requires_grad(true);
   Tensor rm = Tensor::zeros({6}), rv = Tensor::full({6}, 1.0f);
-  Tensor fused = batch_norm(x1, w1, b1, rm, rv, true, 0.1f, 1e-5f), composed = batch_norm_composed(x2, w2, b2, 1e-5f);
+  Tensor fused = batch_norm(x1, w1, b1, rm, rv, true, 0.1f, 1e-5f), composed = batch_norm_reference(x2, w2, b2, rm, rv, true, 1e-5f);
   std::vector<float> R(size_t(fused.numel()));
   for (float& r : R) r = rng.normal();
   fused.backward(Tensor::from(fused.shape(), R));
