@@ -9,7 +9,6 @@
 #include "core/error.h"
 #include "core/gemm.h"
 #include "core/parallel.h"
-#include "core/profile.h"
 #include "core/ops.h"
 #include "nn/bn_kernels.h"
 
@@ -144,7 +143,6 @@ std::vector<float> grid_uv(int64_t M) {
 Tensor AtlasNetDecoder::forward(const Tensor& z, Rng* uv_rng) {
   QLOSS_CHECK(z.rank() == 2 && z.size(1) == latent, "AtlasNet: latent of shape ", z.shape().str(), ", expected [B, ",
               latent, "]");
-  StageTimer timer("decoder");
   const int64_t B = z.size(0), M = points_per_patch, P = B * M, count = int64_t(patches.size());
   const std::vector<float> grid = uv_rng ? std::vector<float>() : grid_uv(M);
   std::vector<Tensor> outs;

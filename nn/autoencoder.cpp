@@ -27,10 +27,7 @@ Encoder::Encoder(const ModelConfig& c) : dgcnn(c.k, c.edge_widths, c.embedding),
   register_module("2", bn);
 }
 
-Tensor Encoder::forward(const Tensor& x) {
-  StageTimer timer("encoder convs");  // for `qloss bench`: what the DGCNN's own stages leave (Linear, BN, ReLU)
-  return relu(bn.forward(fc.forward(dgcnn.forward(x))));
-}
+Tensor Encoder::forward(const Tensor& x) { return relu(bn.forward(fc.forward(dgcnn.forward(x)))); }
 
 static const ModelConfig& checked(const ModelConfig& c) {
   QLOSS_CHECK(c.patches >= 1 && c.points % c.patches == 0, "model: ", c.points, " output points are not a multiple of ",
@@ -45,7 +42,18 @@ AutoEncoder::AutoEncoder(const ModelConfig& c)
   register_module("decoder", decoder);
 }
 
-Tensor AutoEncoder::forward(const Tensor& x, Rng* uv_rng) { return decoder.forward(encode(x), uv_rng); }
+// The stage timers of `qloss bench` (core/profile.h) wrap the two halves here; stages are flat, so
+// "encoder convs" gets what the DGCNN's own "knn" and "edge features" stages leave (the head,
+// Linear, BN, ReLU).
+Tensor AutoEncoder::forward(const Tensor& x, Rng* uv_rng) {
+  Tensor z;
+  {
+    StageTimer timer("encoder convs");
+    z = encode(x);
+  }
+  StageTimer timer("decoder");
+  return decoder.forward(z, uv_rng);
+}
 
 Tensor AutoEncoder::encode(const Tensor& x) { return encoder.forward(x); }
 

@@ -43,7 +43,6 @@ Tensor DGCNNEncoder::forward(const Tensor& x) {
     feat = edge->forward(feat, graph);  // (B, N, C)
     layers.push_back(feat);
   }
-  StageTimer timer("encoder convs");
   return head.forward(concat(layers, 2));  // (B, N, ΣC) -> (B, embedding)
 }
 

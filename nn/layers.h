@@ -1,11 +1,12 @@
 // layers.h: Linear and the pointwise (kernel size 1) convolutions, with PyTorch's names, shapes and
-// default initialisation; the activations as functions.
+// default initialisation. Activations are core's ops (relu, leaky_relu, tanh in core/ops.h).
 //
 //   Linear:  x (B, in)        -> y = x Wᵀ + b       (B, out)      weight (out, in), bias (out)
 //   Conv1d:  x (B, Cin, L)    -> y = W x + b        (B, Cout, L)  weight (Cout, Cin, 1)
 //   Conv2d:  x (B, Cin, H, W) -> y = W x + b        (B, Cout, H, W) weight (Cout, Cin, 1, 1)
 // A pointwise convolution is one matrix product per sample: the weight as a (Cout, Cin) matrix
-// times the sample's (Cin, positions) matrix; its gradients are those of matmul and add.
+// times the sample's (Cin, positions) matrix. Each layer is one op (linear, conv1x1 in layers.cpp)
+// whose backward is the matmul's and the bias's: dx = Wᵀ dy, dW = Σ dy xᵀ, dbias = Σ dy.
 #pragma once
 #include "core/ops.h"
 #include "nn/module.h"

@@ -75,7 +75,7 @@ inline void check_every_op_has_a_row(OpLayer layer, const std::vector<Op>& cover
     if (op_layer(op) != layer) continue;
     bool found = false;
     for (Op c : covered) found = found || c == op;
-    CHECK_MESSAGE(found, "op '", op_name(op), "' has no gradcheck row");
+    CHECK_MESSAGE(found, "op '", std::string(op_name(op)), "' has no gradcheck row");
   }
 }
 
@@ -93,7 +93,7 @@ inline GradError gradcheck_error(const OpFn& f, std::vector<Tensor> inputs, uint
   Rng rng(seed, 7);
   for (Tensor& t : inputs) t.zero_grad();
   Tensor y = f(inputs);
-  if (op) REQUIRE_MESSAGE(graph_has_op(y, *op), "the checked function does not record op '", op_name(*op), "'");
+  if (op) REQUIRE_MESSAGE(graph_has_op(y, *op), "the checked function does not record op '", std::string(op_name(*op)), "'");
   std::vector<float> R(size_t(y.numel()));
   for (float& r : R) r = rng.normal();
   y.backward(Tensor::from(y.shape(), R));
