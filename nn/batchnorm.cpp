@@ -77,17 +77,7 @@ static void batch_norm_backward(const BatchNormSaved& s, const float* g, float* 
     }
   });
   const BnGrad d = bn_grad(s.t, sums, s.weight.data(), gw, gb);
-  if (!gx) return;
-  parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
-    for (int64_t c = c0; c < c1; ++c) {
-      const BnChannel ch(s.t, d, size_t(c));
-      for (int64_t b = 0; b < B; ++b)
-        for (int64_t l = 0; l < L; ++l) {
-          const int64_t i = (b * C + c) * L + l;
-          gx[i] += ch.dx(g[i], px[i]);
-        }
-    }
-  });
+  if (gx) bn_add_input_grad(s.t, d, g, px, B, C, L, gx);
 }
 
 // The op: checks, forward, and a tape entry whose closure calls batch_norm_backward.

@@ -2,8 +2,8 @@
 // nn/batchnorm.cpp) and every fused op with a BN inside (edge_conv, conv_bn_lrelu_max,
 // bn_relu_conv): the per-channel statistics and affine, the running-statistics update and
 // num_batches_tracked (bn_terms), the backward's coefficients (bn_grad) and the dx of one value
-// (BnChannel::dx) — and the deterministic reductions those ops (and patch_input) sum with.
-// Internal to nn/. The formulas: nn/batchnorm.h.
+// (BnChannel::dx; bn_add_input_grad over a channel-first tensor) — and the deterministic
+// reductions those ops (and patch_input) sum with. Internal to nn/. The formulas: nn/batchnorm.h.
 #pragma once
 #include <array>
 #include <cmath>
@@ -150,5 +150,21 @@ struct BnChannel {
       : mean(t.mean[c]), rstd(t.rstd[c]), k(d.k[c]), mg(d.mg[c]), mgx(d.mgx[c]) {}
   float dx(float g, float x) const { return float(k * (g - mg - (x - mean) * rstd * mgx)); }
 };
+
+// gx += dx for every value of (B, C, L) channel-first data with gradient g and input x: a few
+// channels per thread, each value written by one thread.
+inline void bn_add_input_grad(const BnTerms& t, const BnGrad& d, const float* g, const float* x, int64_t B, int64_t C,
+                              int64_t L, float* gx) {
+  parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      const BnChannel ch(t, d, size_t(c));
+      for (int64_t b = 0; b < B; ++b)
+        for (int64_t l = 0; l < L; ++l) {
+          const int64_t i = (b * C + c) * L + l;
+          gx[i] += ch.dx(g[i], x[i]);
+        }
+    }
+  });
+}
 
 }  // namespace qloss

@@ -101,17 +101,7 @@ static void bn_relu_conv_backward(const BnReluConvSaved& s, const float* g, floa
     }
   });
   const BnGrad d = bn_grad(s.t, sums, s.gamma.data(), ggamma, gbeta);
-  if (!gx) return;
-  parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
-    for (int64_t c = c0; c < c1; ++c) {
-      const BnChannel ch(s.t, d, size_t(c));
-      for (int64_t b = 0; b < B; ++b)
-        for (int64_t l = 0; l < L; ++l) {
-          const int64_t i = (b * C + c) * L + l;
-          gx[i] += ch.dx(dz[size_t(i)], X[i]);
-        }
-    }
-  });
+  if (gx) bn_add_input_grad(s.t, d, dz.data(), X, B, C, L, gx);
 }
 
 Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
