@@ -106,7 +106,7 @@ class Tensor {
 };
 
 // An uninitialised-looking but zero-filled output tensor for an op (never requires grad itself;
-// record() below decides that).
+// record() in autograd.h decides that).
 Tensor empty_like_shape(const Shape& shape);
 
 // Normalise a possibly negative axis against a rank, throwing with the op name when out of range.

@@ -1,5 +1,6 @@
-// atlasnet.cpp: the patch MLPs and the decoder. A patch works on all B shapes at once: its
-// activations are (1, C, B M), so each layer is one matrix product with B M columns.
+// atlasnet.cpp: the patch MLPs and the decoder — the patch's first layer as an op (patch_input:
+// saved state, forward, backward, reference), the patch, the decoder. A patch works on all B shapes
+// at once: its activations are (1, C, B M), so each layer is one matrix product with B M columns.
 #include "nn/atlasnet.h"
 
 #include <array>
@@ -8,8 +9,8 @@
 #include "core/autograd.h"
 #include "core/error.h"
 #include "core/gemm.h"
-#include "core/parallel.h"
 #include "core/ops.h"
+#include "core/parallel.h"
 #include "nn/bn_kernels.h"
 
 namespace qloss {
