@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "core/op_list.h"
+
 namespace qloss {
 
 constexpr int kMaxRank = 4;
@@ -48,7 +50,7 @@ struct TensorImpl;
 
 // The record of one op in the graph: its inputs and how to push the output's gradient into them.
 struct Node {
-  const char* op = "";
+  Op op{};  // which op recorded it (core/op_list.h)
   std::vector<std::shared_ptr<TensorImpl>> inputs;
   std::function<void(TensorImpl& out)> backward;  // reads out.grad, accumulates into inputs' grad
 };
@@ -104,7 +106,7 @@ class Tensor {
 };
 
 // An uninitialised-looking but zero-filled output tensor for an op (never requires grad itself;
-// record() below decides that).
+// record() in autograd.h decides that).
 Tensor empty_like_shape(const Shape& shape);
 
 // Normalise a possibly negative axis against a rank, throwing with the op name when out of range.
