@@ -2,7 +2,7 @@
 //
 // Every term compares the reconstruction Y (B, M, 3) with the input mesh (LossTargets). The
 // quadric, surface, normal and L1 terms use, for each input vertex t, its matched reconstructed
-// point s_t = Y[x_to_y[t]], the Chamfer correspondence from input to output (as ../shared/bench/
+// point s_t = Y[x_to_y[t]], the Chamfer correspondence from input to output (as tools/scripts/baseline/
 // dg_atlasnet.py). Terms with weight 0 are not computed. All use one Reduction, except that the L1
 // term may have its own: the paper code's l1_loss averages over points (its default average=True,
 // losses/l1.h) where its other losses sum.

@@ -4,7 +4,7 @@
 //   encoder.1  Linear(embedding -> latent),  encoder.2  BatchNorm1d(latent),  then ReLU
 //   decoder.p  AtlasNet patch p = 0 .. patches − 1
 // x (B, N, 3) -> z (B, latent) -> reconstruction (B, patches * points/patches, 3).
-// State names equal the PyTorch model's (../shared/bench/dg_atlasnet.py) for the paper preset,
+// State names equal the PyTorch model's (tools/scripts/baseline/dg_atlasnet.py) for the paper preset,
 // so checkpoints move between the two.
 #pragma once
 #include <array>

@@ -2,7 +2,7 @@
 //
 // For feat (B, N, D): idx (B, N, k), for each point the k points with the smallest squared
 // distance |f_i − f_j|² = |f_i|² − 2 f_i·f_j + |f_j|² (the point itself included, as in DGCNN and
-// ../shared/bench/dg_atlasnet.py, which computes the same expanded form with one GEMM).
+// tools/scripts/baseline/dg_atlasnet.py, which computes the same expanded form with one GEMM).
 // Neighbours are listed by increasing distance; ties go to the lowest index. No gradient flows
 // through the selection.
 #pragma once

@@ -1,58 +1,90 @@
 #!/usr/bin/env bash
 # tools/demo.sh: the main job, in one command. On a fresh Debian 12 machine: install what is
-# missing, build qloss, prepare the bundled synthetic dataset (64 CAD-like parts, data/README.md),
-# train the lite model with Chamfer + quadric loss, evaluate it with the paper's metrics, render
-# pictures, write a Markdown report, and print the evaluation's summary table (Chamfer x10^3 and
-# Metro x10 median / max, as the paper's Table 1) and the report's path. About 10 minutes on 2 cores.
-#   QLOSS_DEMO_EPOCHS=E   epochs to train (default 40)
+# missing, build qloss, generate and prepare the bundled synthetic dataset (256 CAD-like parts of
+# 12 kinds, data/README.md), train the lite model with Chamfer + quadric loss, evaluate its final
+# model on the test split with the paper's metrics, render pictures, write a Markdown report, and
+# print the evaluation's summary table (Chamfer x10^3 and Metro x10 median / max, as the paper's
+# Table 1), the time of every step and the report's path. About 10 minutes on 2 cores.
+#
+# The recipe (README, "The demo's recipe", says why): 256 parts (232 to train, 24 to test), the
+# lite preset with the encoder seeing 512 of each shape's 2500 points (--encoder-points 512: the
+# kNN graph costs N^2), batch 16, Adam at lr 3e-3 multiplied by 0.3 for the last fifth of the
+# epochs, BatchNorm statistics recomputed for each epoch's weights (--bn-stats recompute).
+#   QLOSS_DEMO_EPOCHS=E   epochs to train (default 60)
+#   QLOSS_DEMO_PARTS=N    parts to generate (default 256)
 #   QLOSS_DEMO_DIR=dir    where everything goes (default runs/demo); a finished step is not redone,
 #                         an interrupted training continues where it stopped
 set -euo pipefail
 cd "$(dirname "$0")/.."
+start=$SECONDS
+times=()
+took() { times+=("$(printf '%-10s %4d s' "$1" $((SECONDS - $2)))"); }
+
+t=$SECONDS
 source tools/install_deps.sh
 qloss_install_deps
+took packages $t
 
-epochs=${QLOSS_DEMO_EPOCHS:-40}
+epochs=${QLOSS_DEMO_EPOCHS:-60}
+parts=${QLOSS_DEMO_PARTS:-256}
 dir=${QLOSS_DEMO_DIR:-runs/demo}
+lr_step=$(( epochs - epochs / 5 ))
 jobs=$(nproc)
+t=$SECONDS
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build --target qloss -j "$jobs"
+took build $t
 qloss=build/qloss
 mkdir -p "$dir"
 
-echo "== preparing the bundled dataset"
-"$qloss" prep --synthetic 64 --out "$dir/data"
+echo "== preparing the bundled dataset ($parts generated parts)"
+t=$SECONDS
+"$qloss" prep --synthetic "$parts" --out "$dir/data"
+took prep $t
 
 echo "== training (lite preset, chamfer + quadric, $epochs epochs)"
+t=$SECONDS
 if [ -f "$dir/run/last.safetensors" ]; then
   "$qloss" train --resume "$dir/run" --epochs "$epochs"
 else
-  "$qloss" train --data "$dir/data" --preset lite --loss chamfer=1,quadric=1 --lr 1e-3 --epochs "$epochs" \
-    --batch 16 --out "$dir/run"
+  "$qloss" train --data "$dir/data" --preset lite --encoder-points 512 --loss chamfer=1,quadric=1 --batch 16 \
+    --lr 3e-3 --lr-step "$lr_step" --lr-decay 0.3 --bn-stats recompute --epochs "$epochs" --out "$dir/run"
 fi
+took training $t
 
-echo "== evaluating"
-"$qloss" eval "$dir/run" --out "$dir/eval"
+echo "== evaluating the final model (last.safetensors) on the test split"
+t=$SECONDS
+"$qloss" eval "$dir/run/last.safetensors" --out "$dir/eval"
+took eval $t
 
 echo "== rendering"
+t=$SECONDS
 mkdir -p "$dir/pictures"
 "$qloss" render --curves "$dir/run/metrics.csv" --out "$dir/pictures/loss_curves.png"
-shapes=$(head -n 3 "$dir/data/test.txt")
+# Three test parts of different kinds, with holes, a flange and a bracket's arms when the split has them.
+shapes=""
+for kind in flange hex_nut t_bracket l_bracket plate bushing; do
+  name=$(grep -m1 "^${kind}_" "$dir/data/test.txt" || true)
+  [ -n "$name" ] && [ "$(echo "$shapes" | wc -w)" -lt 3 ] && shapes="$shapes $name"
+done
+[ "$(echo "$shapes" | wc -w)" -ge 3 ] || shapes=$(head -n 3 "$dir/data/test.txt")
 for name in $shapes; do
-  "$qloss" reconstruct "$dir/run" "$dir/data/samples/$name.safetensors" --out "$dir/recon" >/dev/null
+  "$qloss" reconstruct "$dir/run/last.safetensors" "$dir/data/samples/$name.safetensors" --out "$dir/recon" >/dev/null
   "$qloss" render --mesh "$dir/data/samples/$name.safetensors" --points "$dir/recon/${name}_points.ply" \
     --patch-count 25 --patches "$dir/recon/${name}_patches.obj" --title "$name (test shape)" \
     --out "$dir/pictures/$name.png"
 done
+took render $t
 
 report="$dir/report.md"
 {
   echo "# qloss demo report"
   echo
-  echo "Lite DG-AtlasNet trained for $epochs epochs on the bundled synthetic dataset (64 parts,"
-  echo "train/test split by name hash) with Chamfer + quadric loss, lr 1e-3; settings in run/config.json."
-  echo "This is a few minutes of CPU: the losses are still falling and the patches only roughly cover"
-  echo "the parts. The paper trains 500 epochs; continue with: $qloss train --resume $dir/run --epochs 500"
+  echo "Lite DG-AtlasNet trained for $epochs epochs on the bundled synthetic dataset ($parts parts,"
+  echo "train/test split by name hash) with Chamfer + quadric loss; the recipe is in README.md (\"The demo's"
+  echo "recipe\") and every setting in run/config.json. The table is the final model (last.safetensors) on"
+  echo "the test split, shapes never trained on. The paper trains 500 epochs; continue with:"
+  echo "$qloss train --resume $dir/run --epochs 500"
   echo
   sed -n '3,$p' "$dir/eval/eval.md"
   echo
@@ -60,7 +92,7 @@ report="$dir/report.md"
   echo
   echo "![loss curves](pictures/loss_curves.png)"
   echo
-  echo "## Reconstructions of test shapes (input mesh, input vertices, reconstruction)"
+  echo "## Reconstructions of test shapes (input mesh, input vertices, reconstruction, patch meshes)"
   for name in $shapes; do
     echo
     echo "### $name"
@@ -71,4 +103,7 @@ report="$dir/report.md"
 echo
 echo "== test set, the paper's metrics ($dir/eval/eval.md: $(sed -n 3p "$dir/eval/eval.md"))"
 sed -n '/^| metric/,/^$/p' "$dir/eval/eval.md"
+echo "== time"
+printf '  %s\n' "${times[@]}"
+printf '  %-10s %4d s\n' total $((SECONDS - start))
 echo "report: $report"

@@ -148,7 +148,13 @@ TEST_CASE("train: --bn-stats recompute trains the same weights and changes only 
   load_checkpoint(recompute + "/last.safetensors", b, nullptr);
   const auto pa = a.named_parameters(), pb = b.named_parameters();
   for (size_t i = 0; i < pa.size(); ++i) CHECK_MESSAGE(pa[i].second.values() == pb[i].second.values(), pa[i].first);
-  CHECK(a.named_buffers()[0].second.values() != b.named_buffers()[0].second.values());
+  const auto ba = a.named_buffers(), bb = b.named_buffers();
+  int64_t recomputed = 0;  // every BatchNorm's, in the plain layers and inside the fused blocks
+  for (size_t i = 0; i < ba.size(); ++i) {
+    CHECK_MESSAGE(ba[i].second.values() != bb[i].second.values(), ba[i].first);
+    recomputed += ba[i].second.values() != bb[i].second.values();
+  }
+  CHECK(recomputed == 2 * (4 + 1 + 1 + 3 * c.model.patches));  // running mean and var of every BatchNorm
   CHECK(config_from_json(read_bytes(recompute + "/config.json"), "config.json").bn_stats == "recompute");
   CHECK(read_bytes(ema + "/config.json").find("\"bn_stats\"") == std::string::npos);  // ema runs' config.json as before
   c.out = base + "/two_threads";
