@@ -3,11 +3,13 @@
 // shared_path("data/abc/x.obj") is the file in ../shared (or $QLOSS_SHARED) when that folder
 // exists, and "" when it does not: tests on real data skip themselves then, with skip(why).
 // fixture_path(name) is a committed file under tests/fixtures/. temp_dir(name) is a fresh folder
-// that is removed when the test process exits.
+// that is removed when the test process exits. bytes_of(path) is a file's bytes.
 #pragma once
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -58,6 +60,14 @@ class TempDir {
 
 // The path of a fresh TempDir that lives until the test process exits, so a test case can keep
 // the plain string (`const std::string base = temp_dir("crash")`).
+inline std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE_MESSAGE(in, path, " is missing");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 inline std::string temp_dir(const std::string& name) {
   static std::vector<std::unique_ptr<TempDir>> dirs;  // destroyed at exit
   dirs.push_back(std::make_unique<TempDir>(name));

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "tests/fault_env.h"
+#include "tests/test_util.h"
 
 namespace qloss::test {
 
@@ -17,14 +18,6 @@ namespace qloss::test {
 // prepare() ran in the child (tests/fault_env.h: limit_file_size, become_nobody).
 inline Ran run_qloss(const std::string& args, const std::string& env = "", const std::function<void()>& prepare = {}) {
   return run_shell(env + (env.empty() ? "" : " ") + "exec " + QLOSS_BINARY + " " + args, prepare);
-}
-
-inline std::string bytes_of(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE_MESSAGE(in, path, " is missing");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // The tiny training setup of tiny_dataset.h, through the command's flags (the lite preset cut down).

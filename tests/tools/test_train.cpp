@@ -18,54 +18,41 @@ namespace qloss::test {
 
 namespace fs = std::filesystem;
 
-static std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE_MESSAGE(in, path, " is missing");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-static std::string run(const TrainConfig& c) {
-  fs::remove_all(c.out);
-  fs::create_directories(c.out);
-  REQUIRE(run_training(c, false) == 0);
-  return c.out;
-}
 
 TEST_CASE("train: 1 and 2 threads give identical metrics and checkpoint bytes") {
   const std::string data = tiny_dataset("threads"), base = temp_dir("train_threads");
-  const std::string one = run(tiny_config(data, base + "/one", 1)), two = run(tiny_config(data, base + "/two", 2));
-  CHECK(read(one + "/metrics.csv") == read(two + "/metrics.csv"));
-  CHECK(read(one + "/last.safetensors") == read(two + "/last.safetensors"));
-  CHECK(read(one + "/best.safetensors") == read(two + "/best.safetensors"));
-  const std::string again = run(tiny_config(data, base + "/again", 2));
-  CHECK(read(one + "/metrics.csv") == read(again + "/metrics.csv"));
+  const std::string one = train_fresh(tiny_config(data, base + "/one", 1));
+  const std::string two = train_fresh(tiny_config(data, base + "/two", 2));
+  CHECK(bytes_of(one + "/metrics.csv") == bytes_of(two + "/metrics.csv"));
+  CHECK(bytes_of(one + "/last.safetensors") == bytes_of(two + "/last.safetensors"));
+  CHECK(bytes_of(one + "/best.safetensors") == bytes_of(two + "/best.safetensors"));
+  const std::string again = train_fresh(tiny_config(data, base + "/again", 2));
+  CHECK(bytes_of(one + "/metrics.csv") == bytes_of(again + "/metrics.csv"));
 }
 
 TEST_CASE("train: --resume with more epochs continues and config.json names the new count") {
   const std::string data = tiny_dataset("more_epochs"), base = temp_dir("train_more_epochs");
   TrainConfig w = tiny_config(data, base + "/whole", 1);
   w.epochs = 2;
-  const std::string whole = run(w);
+  const std::string whole = train_fresh(w);
   TrainConfig c = tiny_config(data, base + "/grown", 1);
   c.epochs = 1;
-  run(c);
-  const std::string before = read(c.out + "/config.json");
+  train_fresh(c);
+  const std::string before = bytes_of(c.out + "/config.json");
   c = load_config(c.out + "/config.json");
   c.out = base + "/grown";
   REQUIRE(run_training(c, true) == 0);  // nothing to do: config.json stays as it was
-  CHECK(read(c.out + "/config.json") == before);
+  CHECK(bytes_of(c.out + "/config.json") == before);
   c.epochs = 2;
   REQUIRE(run_training(c, true) == 0);
   CHECK(load_config(c.out + "/config.json").epochs == 2);
-  CHECK(read(c.out + "/config.json") == read(whole + "/config.json"));
-  CHECK(read(c.out + "/last.safetensors") == read(whole + "/last.safetensors"));
+  CHECK(bytes_of(c.out + "/config.json") == bytes_of(whole + "/config.json"));
+  CHECK(bytes_of(c.out + "/last.safetensors") == bytes_of(whole + "/last.safetensors"));
 }
 
 TEST_CASE("train: an interrupted run resumed ends bit-identical to an uninterrupted one") {
   const std::string data = tiny_dataset("resume"), base = temp_dir("train_resume");
-  const std::string whole = run(tiny_config(data, base + "/whole", 2));
+  const std::string whole = train_fresh(tiny_config(data, base + "/whole", 2));
   TrainConfig c = tiny_config(data, base + "/cut", 2);
   fs::create_directories(c.out);
   c.stop_after_steps = 3;  // mid-epoch: 4 shapes x 4 variants = 16 per epoch, batches of 3
@@ -74,8 +61,8 @@ TEST_CASE("train: an interrupted run resumed ends bit-identical to an uninterrup
   REQUIRE(run_training(c, true) == 130);  // stopped again, in the next epoch
   c.stop_after_steps = 0;
   REQUIRE(run_training(c, true) == 0);
-  CHECK(read(whole + "/metrics.csv") == read(c.out + "/metrics.csv"));
-  CHECK(read(whole + "/last.safetensors") == read(c.out + "/last.safetensors"));
+  CHECK(bytes_of(whole + "/metrics.csv") == bytes_of(c.out + "/metrics.csv"));
+  CHECK(bytes_of(whole + "/last.safetensors") == bytes_of(c.out + "/last.safetensors"));
 }
 
 // The recorded run: tests/fixtures/train_regression.csv holds the metrics.csv of this configuration
@@ -103,19 +90,20 @@ static std::string build_kind() {
 }
 
 TEST_CASE("train: a short recorded run is reproduced") {
-  const std::string data = tiny_dataset("regression"), out = run(tiny_config(data, temp_dir("train_regression") + "/r", 1));
-  const std::string got = read(out + "/metrics.csv"), fixture = fixture_path("train_regression.csv");
+  const std::string data = tiny_dataset("regression");
+  const std::string out = train_fresh(tiny_config(data, temp_dir("train_regression") + "/r", 1));
+  const std::string got = bytes_of(out + "/metrics.csv"), fixture = fixture_path("train_regression.csv");
   const std::string machine = fixture_path("train_regression_machine.txt");
   if (std::getenv("QLOSS_RECORD_REGRESSION")) {
     std::ofstream(fixture) << got;
     std::ofstream(machine) << build_kind();
   }
-  const bool same_kind = read(machine) == build_kind();
+  const bool same_kind = bytes_of(machine) == build_kind();
   const double tolerance = same_kind ? 1e-4 : 0.1;
   if (!same_kind)
-    MESSAGE("the recorded run was made by another build kind (", read(machine), "), this is ", build_kind(),
+    MESSAGE("the recorded run was made by another build kind (", bytes_of(machine), "), this is ", build_kind(),
             "so values are checked within 10 %; record with QLOSS_RECORD_REGRESSION=1 for the 1e-4 check");
-  std::istringstream a(got), b(read(fixture));
+  std::istringstream a(got), b(bytes_of(fixture));
   std::string la, lb;
   int rows = 0;
   while (std::getline(b, lb)) {
@@ -160,14 +148,14 @@ TEST_CASE("train: --normals uniform and --l1-reduction mean change the normal an
   const std::string data = tiny_dataset("conventions"), base = temp_dir("train_conventions");
   TrainConfig c = tiny_config(data, base + "/default", 1);
   c.epochs = 1;
-  const std::string plain = read(run(c) + "/metrics.csv");
+  const std::string plain = bytes_of(train_fresh(c) + "/metrics.csv");
   c.out = base + "/uniform";
   c.normals = NormalWeighting::Uniform;
-  const std::string uniform = read(run(c) + "/metrics.csv");
+  const std::string uniform = bytes_of(train_fresh(c) + "/metrics.csv");
   c.out = base + "/l1_mean";
   c.normals = NormalWeighting::Area;
   c.l1_reduction = Reduction::Mean;
-  const std::string l1_mean = read(run(c) + "/metrics.csv");
+  const std::string l1_mean = bytes_of(train_fresh(c) + "/metrics.csv");
   CHECK(plain != uniform);
   CHECK(plain != l1_mean);
 }

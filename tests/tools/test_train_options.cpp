@@ -22,21 +22,6 @@ namespace qloss::test {
 
 namespace fs = std::filesystem;
 
-static std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE_MESSAGE(in, path, " is missing");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-static std::string train(const TrainConfig& c) {
-  fs::remove_all(c.out);
-  fs::create_directories(c.out);
-  REQUIRE(run_training(c, false) == 0);
-  return c.out;
-}
-
 // The columns of metrics.csv whose header starts with `prefix`, row by row.
 static std::vector<std::string> columns(const std::string& csv, const std::string& prefix) {
   std::istringstream lines(csv);
@@ -136,11 +121,11 @@ TEST_CASE("update_bn_statistics: the running statistics become the mean of the b
 TEST_CASE("train: --bn-stats recompute trains the same weights and changes only eval-mode results") {
   const std::string data = tiny_dataset("bn_stats"), base = temp_dir("train_bn_stats");
   TrainConfig c = tiny_config(data, base + "/ema", 1);
-  const std::string ema = train(c);
+  const std::string ema = train_fresh(c);
   c.out = base + "/recompute";
   c.bn_stats = "recompute";
-  const std::string recompute = train(c);
-  const std::string m0 = read_bytes(ema + "/metrics.csv"), m1 = read_bytes(recompute + "/metrics.csv");
+  const std::string recompute = train_fresh(c);
+  const std::string m0 = bytes_of(ema + "/metrics.csv"), m1 = bytes_of(recompute + "/metrics.csv");
   CHECK(columns(m0, "train_") == columns(m1, "train_"));
   CHECK(columns(m0, "test_") != columns(m1, "test_"));
   AutoEncoder a(c.model), b(c.model);
@@ -155,28 +140,28 @@ TEST_CASE("train: --bn-stats recompute trains the same weights and changes only 
     recomputed += ba[i].second.values() != bb[i].second.values();
   }
   CHECK(recomputed == 2 * (4 + 1 + 1 + 3 * c.model.patches));  // running mean and var of every BatchNorm
-  CHECK(config_from_json(read_bytes(recompute + "/config.json"), "config.json").bn_stats == "recompute");
-  CHECK(read_bytes(ema + "/config.json").find("\"bn_stats\"") == std::string::npos);  // ema runs' config.json as before
+  CHECK(config_from_json(bytes_of(recompute + "/config.json"), "config.json").bn_stats == "recompute");
+  CHECK(bytes_of(ema + "/config.json").find("\"bn_stats\"") == std::string::npos);  // ema runs' config.json as before
   c.out = base + "/two_threads";
   c.threads = 2;
-  CHECK(read_bytes(train(c) + "/last.safetensors") == read_bytes(recompute + "/last.safetensors"));
+  CHECK(bytes_of(train_fresh(c) + "/last.safetensors") == bytes_of(recompute + "/last.safetensors"));
 }
 
 TEST_CASE("train: --encoder-points trains on subsets, is kept in config.json and is thread-count independent") {
   const std::string data = tiny_dataset("encoder_points"), base = temp_dir("train_encoder_points");
   TrainConfig c = tiny_config(data, base + "/all", 1);
-  const std::string all = train(c);
+  const std::string all = train_fresh(c);
   c.model.encoder_points = 10;  // of the spheres' 18 vertices
   c.out = base + "/one";
-  const std::string one = train(c);
-  CHECK(read_bytes(all + "/metrics.csv") != read_bytes(one + "/metrics.csv"));
-  CHECK(config_from_json(read_bytes(one + "/config.json"), "config.json").model.encoder_points == 10);
-  CHECK(config_from_json(read_bytes(all + "/config.json"), "config.json").model.encoder_points == 0);
+  const std::string one = train_fresh(c);
+  CHECK(bytes_of(all + "/metrics.csv") != bytes_of(one + "/metrics.csv"));
+  CHECK(config_from_json(bytes_of(one + "/config.json"), "config.json").model.encoder_points == 10);
+  CHECK(config_from_json(bytes_of(all + "/config.json"), "config.json").model.encoder_points == 0);
   c.out = base + "/two";
   c.threads = 2;
-  const std::string two = train(c);
-  CHECK(read_bytes(one + "/metrics.csv") == read_bytes(two + "/metrics.csv"));
-  CHECK(read_bytes(one + "/last.safetensors") == read_bytes(two + "/last.safetensors"));
+  const std::string two = train_fresh(c);
+  CHECK(bytes_of(one + "/metrics.csv") == bytes_of(two + "/metrics.csv"));
+  CHECK(bytes_of(one + "/last.safetensors") == bytes_of(two + "/last.safetensors"));
 }
 
 }  // namespace qloss::test

@@ -82,4 +82,12 @@ inline TrainConfig tiny_config(const std::string& data, const std::string& out, 
   return c;
 }
 
+// run_training(c) in a fresh c.out (emptied first); returns c.out.
+inline std::string train_fresh(const TrainConfig& c) {
+  std::filesystem::remove_all(c.out);
+  std::filesystem::create_directories(c.out);
+  REQUIRE(run_training(c, false) == 0);
+  return c.out;
+}
+
 }  // namespace qloss::test
