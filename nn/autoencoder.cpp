@@ -48,8 +48,8 @@ AutoEncoder::AutoEncoder(const ModelConfig& c)
 }
 
 // The stage timers of `qloss bench` (core/profile.h) wrap the two halves here; stages are flat, so
-// "encoder convs" gets what the DGCNN's own "knn" and "edge features" stages leave (the head,
-// Linear, BN, ReLU).
+// "encoder convs" gets what the knn and edge_conv ops' own "knn" and "edge features" stages
+// leave (the head, Linear, BN, ReLU).
 Tensor AutoEncoder::forward(const Tensor& x, Rng* uv_rng) {
   Tensor z;
   {

@@ -3,7 +3,6 @@
 
 #include "core/error.h"
 #include "core/ops.h"
-#include "core/profile.h"
 #include "nn/edge_conv.h"
 #include "nn/knn.h"
 
@@ -34,13 +33,8 @@ Tensor DGCNNEncoder::forward(const Tensor& x) {
   Tensor feat = x;  // (B, N, D), channels last throughout
   std::vector<Tensor> layers;
   for (auto& edge : edges) {
-    Indices graph;
-    {
-      StageTimer timer("knn");
-      graph = knn(feat, k);  // (B, N, k), in this layer's input space
-    }
-    StageTimer timer("edge features");
-    feat = edge->forward(feat, graph);  // (B, N, C)
+    const Indices graph = knn(feat, k);  // (B, N, k), in this layer's input space
+    feat = edge->forward(feat, graph);   // (B, N, C)
     layers.push_back(feat);
   }
   return head.forward(concat(layers, 2));  // (B, N, ΣC) -> (B, embedding)

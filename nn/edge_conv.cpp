@@ -11,6 +11,7 @@
 #include "core/gemm.h"
 #include "core/ops.h"
 #include "core/parallel.h"
+#include "core/profile.h"
 #include "nn/bn_kernels.h"
 
 namespace qloss {
@@ -204,6 +205,7 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
 }
 
 Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn, float slope) {
+  StageTimer timer("edge features");  // `qloss bench`'s stage (core/profile.h); the backward is in "backward"
   QLOSS_CHECK(feat.rank() == 3, "edge_conv: features of shape ", feat.shape().str(), ", expected [B, N, D]");
   const int64_t B = feat.size(0), N = feat.size(1), D = feat.size(2), C = conv.out_channels;
   QLOSS_CHECK(neighbours.shape.rank == 3 && neighbours.shape[0] == B && neighbours.shape[1] == N,

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/profile.h"
 
 namespace qloss {
 
@@ -139,6 +140,7 @@ static void select_row(const float* d, int64_t N, int64_t k, bool bounded, RowSe
 }
 
 Indices knn(const Tensor& feat, int64_t k, KnnSelect select) {
+  StageTimer timer("knn");  // `qloss bench`'s stage (core/profile.h)
   QLOSS_CHECK(feat.rank() == 3, "knn: features of shape ", feat.shape().str(), ", expected [B, N, D]");
   const int64_t B = feat.size(0), N = feat.size(1), D = feat.size(2);
   QLOSS_CHECK(k >= 1 && k <= N, "knn: k = ", k, " must be in [1, ", N, "] for ", N, " points");
