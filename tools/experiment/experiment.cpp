@@ -142,20 +142,6 @@ struct RowResult {
   std::vector<Reconstruction> figure;             // the figure's shapes (of the first block)
 };
 
-double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
-double maximum(const std::vector<double>& v) {
-  double m = std::nan("");
-  for (double x : v)
-    if (!std::isnan(x) && !(x <= m)) m = x;
-  return m;
-}
-
 std::vector<double> column(const std::vector<ShapeMetrics>& rows, double ShapeMetrics::*f) {
   std::vector<double> v;
   for (const ShapeMetrics& m : rows) v.push_back(m.*f);
@@ -164,16 +150,16 @@ std::vector<double> column(const std::vector<ShapeMetrics>& rows, double ShapeMe
 
 // The summary columns of one row on one block: (name, value) in table order.
 std::vector<std::pair<std::string, double>> summary(const std::vector<ShapeMetrics>& m) {
-  return {{"cd_x1e3_median", median(column(m, &ShapeMetrics::chamfer_x1e3))},
-          {"cd_x1e3_max", maximum(column(m, &ShapeMetrics::chamfer_x1e3))},
-          {"metro_x10_median", median(column(m, &ShapeMetrics::metro_x10))},
-          {"metro_x10_max", maximum(column(m, &ShapeMetrics::metro_x10))},
-          {"fscore_1pct_median", median(column(m, &ShapeMetrics::fscore))},
-          {"edge_recall_1pct_median", median(column(m, &ShapeMetrics::edge_recall_1pct))},
-          {"edge_recall_2pct_median", median(column(m, &ShapeMetrics::edge_recall_2pct))},
-          {"edge_distance_mean_median", median(column(m, &ShapeMetrics::edge_distance_mean))},
-          {"edge_distance_max_max", maximum(column(m, &ShapeMetrics::edge_distance_max))},
-          {"corner_recall_1pct_median", median(column(m, &ShapeMetrics::corner_recall_1pct))}};
+  return {{"cd_x1e3_median", median_defined(column(m, &ShapeMetrics::chamfer_x1e3))},
+          {"cd_x1e3_max", max_defined(column(m, &ShapeMetrics::chamfer_x1e3))},
+          {"metro_x10_median", median_defined(column(m, &ShapeMetrics::metro_x10))},
+          {"metro_x10_max", max_defined(column(m, &ShapeMetrics::metro_x10))},
+          {"fscore_1pct_median", median_defined(column(m, &ShapeMetrics::fscore))},
+          {"edge_recall_1pct_median", median_defined(column(m, &ShapeMetrics::edge_recall_1pct))},
+          {"edge_recall_2pct_median", median_defined(column(m, &ShapeMetrics::edge_recall_2pct))},
+          {"edge_distance_mean_median", median_defined(column(m, &ShapeMetrics::edge_distance_mean))},
+          {"edge_distance_max_max", max_defined(column(m, &ShapeMetrics::edge_distance_max))},
+          {"corner_recall_1pct_median", median_defined(column(m, &ShapeMetrics::corner_recall_1pct))}};
 }
 
 std::string cell(double x) { return std::isnan(x) ? "—" : number_text(x, "%.3g"); }

@@ -70,9 +70,18 @@ ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, const Eval
   return m;
 }
 
-static double median(std::vector<double> v) {
+double median_defined(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+double max_defined(const std::vector<double>& v) {
+  double m = std::nan("");
+  for (double x : v)
+    if (!std::isnan(x) && !(x <= m)) m = x;
+  return m;
 }
 
 // The values of v that are not NaN.
@@ -118,14 +127,14 @@ void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& 
   md << "# " << title << "\n\n" << rows.size() << " shapes.\n\n"
      << "| metric | median | max | mean |\n|---|---|---|---|\n";
   std::snprintf(buf, sizeof buf, "| Chamfer distance x10^3 | %.4g | %.4g | %.4g |\n| Metro error x10 | %.4g | %.4g | %.4g |\n",
-                median(cd), *std::max_element(cd.begin(), cd.end()), mean(cd), median(metro_v),
+                median_defined(cd), *std::max_element(cd.begin(), cd.end()), mean(cd), median_defined(metro_v),
                 *std::max_element(metro_v.begin(), metro_v.end()), mean(metro_v));
   md << buf;
   std::snprintf(buf, sizeof buf, "| F-score at 1%% of the diagonal | %.4g | | %.4g |\n| normal consistency | %.4g | | %.4g |\n",
-                median(column(&ShapeMetrics::fscore)), mean(column(&ShapeMetrics::fscore)),
-                median(column(&ShapeMetrics::normal_consistency)), mean(column(&ShapeMetrics::normal_consistency)));
+                median_defined(column(&ShapeMetrics::fscore)), mean(column(&ShapeMetrics::fscore)),
+                median_defined(column(&ShapeMetrics::normal_consistency)), mean(column(&ShapeMetrics::normal_consistency)));
   md << buf;
-  std::snprintf(buf, sizeof buf, "| quadric loss (sum over vertices) | %.4g | | %.4g |\n", median(column(&ShapeMetrics::quadric)),
+  std::snprintf(buf, sizeof buf, "| quadric loss (sum over vertices) | %.4g | | %.4g |\n", median_defined(column(&ShapeMetrics::quadric)),
                 mean(column(&ShapeMetrics::quadric)));
   md << buf;
   // The sharp-feature rows: over the shapes that have the feature (NaN elsewhere).
@@ -134,11 +143,11 @@ void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& 
     if (v.empty()) {
       std::snprintf(buf, sizeof buf, "| %s (0 of %zu shapes) | n/a | | n/a |\n", what, rows.size());
     } else if (with_max) {
-      std::snprintf(buf, sizeof buf, "| %s (%zu of %zu shapes) | %.4g | %.4g | %.4g |\n", what, v.size(), rows.size(), median(v),
+      std::snprintf(buf, sizeof buf, "| %s (%zu of %zu shapes) | %.4g | %.4g | %.4g |\n", what, v.size(), rows.size(), median_defined(v),
                     *std::max_element(v.begin(), v.end()), mean(v));
     } else {
       std::snprintf(buf, sizeof buf, "| %s (%zu of %zu shapes) | %.4g | | %.4g |\n", what, v.size(), rows.size(),
-                    median(v), mean(v));
+                    median_defined(v), mean(v));
     }
     md << buf;
   };

@@ -53,4 +53,9 @@ ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, uint64_t s
 void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& out_dir, const std::string& title,
                       const EvalOptions& options = {});
 
+// The summaries' statistics (eval.md, qloss experiment's tables): the median (mean of the two
+// middle values for an even count) and the maximum of the values that are not NaN; NaN when none is.
+double median_defined(std::vector<double> v);
+double max_defined(const std::vector<double>& v);
+
 }  // namespace qloss
