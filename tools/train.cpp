@@ -95,6 +95,9 @@ static TrainConfig config_from_flags(Args& a) {
   c.model.points = a.integer("points", c.model.points, 1, 1 << 22);
   c.model.embedding = a.integer("embedding", c.model.embedding, 1, 1 << 16);
   c.model.encoder_points = a.integer("encoder-points", 0, 1, 1 << 22);
+  if (c.model.encoder_points > 0 && c.model.encoder_points <= c.model.k)
+    throw UsageError("--encoder-points (" + std::to_string(c.model.encoder_points) + ") must exceed k (" +
+                     std::to_string(c.model.k) + "): each point needs k neighbours");
   if (c.model.points % c.model.patches)
     throw UsageError("--points (" + std::to_string(c.model.points) + ") must be a multiple of --patches (" +
                      std::to_string(c.model.patches) + ")");
