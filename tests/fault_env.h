@@ -18,7 +18,9 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 
 namespace qloss::test {
@@ -141,6 +143,31 @@ class ReadOnlyBind {
  private:
   std::string dir_, why_;
   bool mounted_ = false, readonly_ = true;
+};
+
+// A folder that nobody, this process included, can write into: a read-only bind mount as root
+// (root ignores permission bits), else the owner's permission bits without write (restored when
+// destroyed). ok() and why() as ReadOnlyBind's; error() is what a write there fails with.
+class ReadOnlyFolder {
+ public:
+  explicit ReadOnlyFolder(const std::string& dir) : dir_(dir) {
+    if (::geteuid() == 0)
+      bind_ = std::make_unique<ReadOnlyBind>(dir);
+    else
+      std::filesystem::permissions(dir, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+  }
+  ~ReadOnlyFolder() {
+    if (!bind_) std::filesystem::permissions(dir_, std::filesystem::perms::owner_all);
+  }
+  ReadOnlyFolder(const ReadOnlyFolder&) = delete;
+  ReadOnlyFolder& operator=(const ReadOnlyFolder&) = delete;
+  bool ok() const { return !bind_ || bind_->ok(); }
+  std::string why() const { return bind_ ? bind_->why() : std::string(); }
+  int error() const { return bind_ ? EROFS : EACCES; }
+
+ private:
+  std::string dir_;
+  std::unique_ptr<ReadOnlyBind> bind_;
 };
 
 }  // namespace qloss::test

@@ -142,21 +142,12 @@ TEST_CASE("folder lock: a file in the folder's place, or a folder that cannot be
   CHECK_THROWS_WITH_AS(FolderLock(base + "/file/run", true), doctest::Contains("cannot create the folder"), Error);
   CHECK_THROWS_WITH_AS(FolderLock(base + "/missing", false), doctest::Contains(std::strerror(ENOENT)), Error);
   fs::create_directories(base + "/ro");
-  // Read-only for everyone: a read-only bind mount as root (who ignores permission bits), else
-  // the permission bits.
-  std::unique_ptr<ReadOnlyBind> bind;
-  if (::geteuid() == 0) {
-    bind = std::make_unique<ReadOnlyBind>(base + "/ro");
-    if (!bind->ok()) return skip(bind->why());
-  } else {
-    fs::permissions(base + "/ro", fs::perms::owner_read | fs::perms::owner_exec);
-  }
-  const int expected = ::geteuid() == 0 ? EROFS : EACCES;
+  const ReadOnlyFolder ro(base + "/ro");
+  if (!ro.ok()) return skip(ro.why());
   CHECK_THROWS_WITH_AS(FolderLock(base + "/ro", false),
                        doctest::Contains(("ro: cannot write into the folder: cannot create '" + base + "/ro/.lock': " +
-                                          std::strerror(expected)).c_str()),
+                                          std::strerror(ro.error())).c_str()),
                        Error);
-  if (!bind) fs::permissions(base + "/ro", fs::perms::owner_all);
 }
 
 }  // namespace qloss::test

@@ -263,23 +263,17 @@ TEST_CASE("places: --out on a file or a read-only folder, --data without permiss
   check_one_line_failure(unreadable, "qloss train: " + data + "/train.txt: cannot read: " + std::strerror(EACCES));
   CHECK_FALSE(fs::exists(base + "/run"));
 
-  // A read-only --out: a read-only bind mount (EROFS, even for root), or the permission bits.
+  // A read-only --out (tests/fault_env.h: EROFS as root, else EACCES).
   fs::create_directories(base + "/ro");
-  std::unique_ptr<ReadOnlyBind> bind;
-  if (::geteuid() == 0) {
-    bind = std::make_unique<ReadOnlyBind>(base + "/ro");
-    if (!bind->ok()) return skip(bind->why());
-  } else {
-    fs::permissions(base + "/ro", fs::perms::owner_read | fs::perms::owner_exec);
-  }
-  const std::string reason = std::strerror(bind ? EROFS : EACCES);
+  const ReadOnlyFolder ro(base + "/ro");
+  if (!ro.ok()) return skip(ro.why());
+  const std::string reason = std::strerror(ro.error());
   check_one_line_failure(run_qloss(train_flags(data, base + "/ro", 1)),
                          "qloss train: " + base + "/ro: cannot write into the folder: cannot create '" + base +
                              "/ro/.lock': " + reason);
   check_one_line_failure(run_qloss(train_flags(data, base + "/ro/run", 1)),
                          "qloss train: " + base + "/ro/run: cannot create the folder: " + reason);
   check_one_line_failure(run_qloss("prep --synthetic 2 --out " + base + "/ro"), "qloss prep: " + base + "/ro: cannot write");
-  if (!bind) fs::permissions(base + "/ro", fs::perms::owner_all);
 }
 
 }  // namespace qloss::test
