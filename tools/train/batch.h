@@ -18,4 +18,8 @@ struct MeshBatchItem {
 // the paper code's) computed from each item's positions. Every item has N vertices.
 LossTargets make_targets(const std::vector<MeshBatchItem>& items, NormalWeighting weighting = NormalWeighting::Area);
 
+// targets.points alone (B, N, 3): the network input, for passes that need no loss (BatchNorm's
+// recomputed statistics).
+Tensor make_points(const std::vector<MeshBatchItem>& items);
+
 }  // namespace qloss

@@ -130,9 +130,9 @@ static LossSums evaluate(AutoEncoder& model, const Data& d, const TrainConfig& c
 }
 
 // --bn-stats recompute: BatchNorm's running statistics for the current weights (nn/update_bn.h),
-// from up to 64 train shapes spread evenly over the split, as is (no augmentation), in batches of
-// about the training batch size (shapes / batch of them, rounded down, equal but for the last), with eval's inputs: the decoder's
-// regular uv grid and the encoder's fixed point subset.
+// from up to 64 train shapes spread evenly over the split, as is (no augmentation), in shapes /
+// batch batches (rounded down, at least 1) of equal size but for the last, with eval's inputs: the
+// decoder's regular uv grid and the encoder's fixed point subset. Only the points are needed.
 static void recompute_bn(AutoEncoder& model, const Data& d, const TrainConfig& c) {
   const int64_t n = int64_t(d.train.size()), shapes = std::min<int64_t>(n, 64);
   if (shapes < 2) return;
@@ -143,8 +143,7 @@ static void recompute_bn(AutoEncoder& model, const Data& d, const TrainConfig& c
     std::vector<MeshBatchItem> items;
     for (int64_t k = t * per; k < std::min(shapes, (t + 1) * per); ++k)
       items.push_back({&d.train[pick[size_t(k)]].V, &d.train[pick[size_t(k)]].F, &d.train_topology[pick[size_t(k)]]});
-    const LossTargets targets = make_targets(items, c.normals);
-    model.forward(targets.points, nullptr);
+    model.forward(make_points(items), nullptr);
   });
 }
 
