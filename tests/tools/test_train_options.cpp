@@ -3,44 +3,25 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 
-#include "core/autograd.h"
 #include "core/ops.h"
-#include "nn/adam.h"
 #include "nn/batchnorm.h"
 #include "nn/checkpoint.h"
-#include "nn/layers.h"
 #include "nn/update_bn.h"
 #include "tests/tools/tiny_dataset.h"
+#include "tools/render/metrics_csv.h"
 #include "tools/train/trainer.h"
 
 namespace qloss::test {
 
-namespace fs = std::filesystem;
-
-// The columns of metrics.csv whose header starts with `prefix`, row by row.
-static std::vector<std::string> columns(const std::string& csv, const std::string& prefix) {
-  std::istringstream lines(csv);
-  std::string line;
-  std::vector<size_t> keep;
-  std::vector<std::string> out;
-  for (bool header = true; std::getline(lines, line); header = false) {
-    std::vector<std::string> cells;
-    std::stringstream cs(line);
-    for (std::string cell; std::getline(cs, cell, ',');) cells.push_back(cell);
-    if (header) {
-      for (size_t i = 0; i < cells.size(); ++i)
-        if (cells[i].rfind(prefix, 0) == 0) keep.push_back(i);
-      continue;
-    }
-    std::string row;
-    for (size_t i : keep) row += cells.at(i) + ",";
-    out.push_back(row);
-  }
+// The columns of a run's metrics.csv whose names start with `prefix` (tools/render/metrics_csv.h).
+static std::vector<std::vector<double>> columns(const std::string& run, const std::string& prefix) {
+  const MetricsTable m = read_metrics_csv(run + "/metrics.csv");
+  std::vector<std::vector<double>> out;
+  for (size_t i = 0; i < m.columns.size(); ++i)
+    if (m.columns[i].rfind(prefix, 0) == 0) out.push_back(m.values[i]);
+  REQUIRE(!out.empty());
   return out;
 }
 
@@ -125,9 +106,8 @@ TEST_CASE("train: --bn-stats recompute trains the same weights and changes only 
   c.out = base + "/recompute";
   c.bn_stats = "recompute";
   const std::string recompute = train_fresh(c);
-  const std::string m0 = bytes_of(ema + "/metrics.csv"), m1 = bytes_of(recompute + "/metrics.csv");
-  CHECK(columns(m0, "train_") == columns(m1, "train_"));
-  CHECK(columns(m0, "test_") != columns(m1, "test_"));
+  CHECK(columns(ema, "train_") == columns(recompute, "train_"));
+  CHECK(columns(ema, "test_") != columns(recompute, "test_"));
   AutoEncoder a(c.model), b(c.model);
   load_checkpoint(ema + "/last.safetensors", a, nullptr);
   load_checkpoint(recompute + "/last.safetensors", b, nullptr);
