@@ -34,6 +34,11 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized
 # loops with std::sqrt vectorise (Adam). Results are unchanged: IEEE operations round the same in
 # every lane, and the ISO C++ mode keeps -ffp-contract=off (no fused multiply-adds are invented).
 add_compile_options(-fno-math-errno)
+# -fno-trapping-math: floating-point operations raise no traps the program looks at (nothing reads
+# the exception flags), so a select like `v > 0 ? v : v * slope` may compute both sides in vector
+# lanes; with the default GCC keeps such loops scalar (the EdgeConv max, the kNN pass). Values are
+# unchanged: it licenses no reassociation and no change of rounding.
+add_compile_options(-fno-trapping-math)
 if(QLOSS_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -16,7 +16,12 @@
 
 namespace qloss {
 
-static float leaky(float v, float slope) { return v > 0.0f ? v : v * slope; }
+// Both sides computed, then a select: a multiply inside a branch is not if-converted (it might
+// trap, by GCC's default -ftrapping-math), and the loops below would not vectorise.
+static float leaky(float v, float slope) {
+  const float negative = v * slope;
+  return v > 0.0f ? v : negative;
+}
 
 // One edge's activation, leaky(BN(P_i + Q_j)), with one explicit rounding order (fma) so that the
 // forward and the backward's argmax search compute the same bits.
@@ -24,13 +29,46 @@ static inline float edge_value(float p, float q, float scale, float shift, float
   return leaky(std::fma(p + q, scale, shift), slope);
 }
 
-// A per-thread scratch row of at least n floats.
-static float* scratch(int64_t n) {
-  thread_local std::vector<float> buffer;
+// A per-thread scratch row of at least n values of type T.
+template <class T = float>
+static T* scratch(int64_t n) {
+  thread_local std::vector<T> buffer;
   if (int64_t(buffer.size()) < n) buffer.resize(size_t(n));
   return buffer.data();
 }
 static bool takes_max(float v, float best) { return v > best || (std::isnan(v) && !std::isnan(best)); }
+
+// The per-edge inner loops over C channels, written with unaliased pointers and selects instead
+// of branches so that they vectorise (each channel is independent: the same bits as a scalar loop).
+// best = leaky(BN(p + q)) (first = true) or best = max(best, that), NaN winning as in max().
+static void edge_max(const float* __restrict p, const float* __restrict q, const float* __restrict scale,
+                     const float* __restrict shift, float slope, bool first, float* __restrict best, int64_t C) {
+  for (int64_t c = 0; c < C; ++c) {
+    const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
+    best[c] = (first | (v > best[c]) | (v != v)) ? v : best[c];  // | not ||: no branch
+  }
+}
+// acc += (p + q − mean)²: one edge's terms of the centred sum.
+static void edge_centred(const float* __restrict p, const float* __restrict q, const float* __restrict mean,
+                         float* __restrict acc, int64_t C) {
+  for (int64_t c = 0; c < C; ++c) {
+    const float d = p[c] + q[c] - mean[c];
+    acc[c] += d * d;
+  }
+}
+// The backward's walk over one edge slot j (visited last to first): where the edge's value is the
+// output h (NaN: where both are NaN), slot[c] = j and ystar[c] = p + q; sq += q.
+static void edge_argmax(const float* __restrict p, const float* __restrict q, const float* __restrict h,
+                        const float* __restrict scale, const float* __restrict shift, float slope, int32_t j,
+                        int32_t* __restrict slot, float* __restrict ystar, float* __restrict sq, int64_t C) {
+  for (int64_t c = 0; c < C; ++c) {
+    const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
+    const bool hit = (v == h[c]) | ((v != v) & (h[c] != h[c]));
+    slot[c] = hit ? j : slot[c];
+    ystar[c] = hit ? p[c] + q[c] : ystar[c];
+    sq[c] += q[c];
+  }
+}
 
 // ---- edge_conv: feat (B, N, D), neighbours (B, N, k) -> h (B, N, C); W = [W1 | W2] (C, 2D).
 
@@ -78,13 +116,7 @@ static void edge_conv_forward(EdgeConvSaved& s, const float* feat, const float* 
           const float* p = PQ + r * 2 * C;
           float* row = scratch(C);
           std::fill(row, row + C, 0.0f);
-          for (int64_t j = 0; j < k; ++j) {
-            const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
-            for (int64_t c = 0; c < C; ++c) {
-              const float d = p[c] + q[c] - m[size_t(c)];
-              row[c] += d * d;
-            }
-          }
+          for (int64_t j = 0; j < k; ++j) edge_centred(p, PQ + int64_t(NB[r * k + j]) * 2 * C + C, m.data(), row, C);
           for (int64_t c = 0; c < C; ++c) acc[c] += row[c];
         });
       });
@@ -96,16 +128,8 @@ static void edge_conv_forward(EdgeConvSaved& s, const float* feat, const float* 
     const float *scale = t.scale.data(), *shift = t.shift.data();
     for (int64_t r = r0; r < r1; ++r) {
       const float* p = PQ + r * 2 * C;
-      float* best = H + r * C;
-      const float* q0 = PQ + int64_t(NB[r * k]) * 2 * C + C;
-      for (int64_t c = 0; c < C; ++c) best[c] = edge_value(p[c], q0[c], scale[c], shift[c], slope);
-      for (int64_t j = 1; j < k; ++j) {
-        const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
-        for (int64_t c = 0; c < C; ++c) {
-          const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
-          best[c] = (v > best[c] || v != v) ? v : best[c];
-        }
-      }
+      for (int64_t j = 0; j < k; ++j)
+        edge_max(p, PQ + int64_t(NB[r * k + j]) * 2 * C + C, scale, shift, slope, j == 0, H + r * C, C);
     }
   });
 }
@@ -133,16 +157,11 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
     const float *p = PQ + r * 2 * C, *h = H + r * C;
     uint16_t* a = A + r * C;
     float *ystar = scratch(C), *sq = SQ.data() + r * C;
-    for (int64_t j = k - 1; j >= 0; --j) {
-      const float* q = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
-      for (int64_t c = 0; c < C; ++c) sq[c] += q[c];  // own loop: keeps the next one vectorised
-      for (int64_t c = 0; c < C; ++c) {
-        const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
-        const bool hit = v == h[c] || (v != v && h[c] != h[c]);
-        a[c] = hit ? uint16_t(j) : a[c];
-        ystar[c] = hit ? p[c] + q[c] : ystar[c];
-      }
-    }
+    int32_t* slot = scratch<int32_t>(C);  // as int32: the same vector width as the floats
+    std::fill(slot, slot + C, 0);
+    for (int64_t j = k - 1; j >= 0; --j)
+      edge_argmax(p, PQ + int64_t(NB[r * k + j]) * 2 * C + C, h, scale, shift, slope, int32_t(j), slot, ystar, sq, C);
+    for (int64_t c = 0; c < C; ++c) a[c] = uint16_t(slot[c]);
     for (int64_t c = 0; c < C; ++c) {
       const float d = g[r * C + c] * (h[c] > 0.0f ? 1.0f : slope);  // leaky keeps the sign
       dv[size_t(r * C + c)] = d;
