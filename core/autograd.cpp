@@ -5,6 +5,7 @@
 #include <unordered_set>
 
 #include "core/error.h"
+#include "core/profile.h"
 
 namespace qloss {
 
@@ -56,6 +57,16 @@ static std::vector<std::shared_ptr<TensorImpl>> topological_order(const std::sha
   return order;
 }
 
+// "backward: OP" for each op: the stage names of profile_ops (core/profile.h), built once.
+static const char* backward_stage(Op op) {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (std::string_view name : kOpNames) n.push_back("backward: " + std::string(name));
+    return n;
+  }();
+  return names[size_t(op)].c_str();
+}
+
 // Runs every node once, outputs before inputs. After a node has run, its closure (and the tensors
 // it saved) and the gradient of the non-leaf output are released at once, so memory falls as the
 // sweep proceeds; the graph is gone when backward returns. With a hook, each leaf goes to it after
@@ -71,7 +82,10 @@ static void reverse_sweep(const std::shared_ptr<TensorImpl>& root, const LeafHoo
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
     TensorImpl* t = it->get();
     if (t->node) {
-      if (!t->grad.empty()) t->node->backward(*t);
+      if (!t->grad.empty()) {
+        StageTimer timer(profile_ops_enabled() ? backward_stage(t->node->op) : nullptr);
+        t->node->backward(*t);
+      }
       if (on_leaf)
         for (const auto& in : t->node->inputs)
           if (in->requires_grad && !in->node && --uses[in.get()] == 0) (*on_leaf)(*in);

@@ -6,7 +6,7 @@
 
 namespace qloss {
 
-static bool g_enabled = false;
+static bool g_enabled = false, g_ops = false;
 static std::vector<std::pair<std::string, double>> g_stages;
 static thread_local StageTimer* g_open = nullptr;
 
@@ -16,11 +16,13 @@ static double now_seconds() {
 
 void profile_enable(bool on) { g_enabled = on; }
 bool profile_enabled() { return g_enabled; }
+void profile_ops(bool on) { g_ops = on; }
+bool profile_ops_enabled() { return g_enabled && g_ops; }
 void profile_reset() { g_stages.clear(); }
 std::vector<std::pair<std::string, double>> profile_read() { return g_stages; }
 
 StageTimer::StageTimer(const char* name) {
-  if (!g_enabled) return;
+  if (!g_enabled || !name) return;
   name_ = name;
   outer_ = g_open;
   g_open = this;

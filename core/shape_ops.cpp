@@ -2,6 +2,8 @@
 //
 // concat and slice see tensors as (outer, A, inner) around their axis and move blocks of rows;
 // their backwards move the same blocks the other way.
+#include <algorithm>
+
 #include "core/autograd.h"
 #include "core/error.h"
 #include "core/ops.h"
@@ -102,13 +104,17 @@ struct AxisBlock {
 
   AxisBlock reversed() const { return {outer, inner, len, dst_axis, dst_at, src_axis, src_at}; }
 
+  // For each outer index the block is one contiguous run of len * inner values on both sides.
   void copy(const float* src, float* dst, bool accumulate) const {
-    parallel_for(outer * len, std::max<int64_t>(1, kGrain / std::max<int64_t>(1, inner)), [&](int64_t b, int64_t e) {
-      for (int64_t r = b; r < e; ++r) {
-        const int64_t o = r / len, a = r % len;
-        const float* s = src + (o * src_axis + src_at + a) * inner;
-        float* d = dst + (o * dst_axis + dst_at + a) * inner;
-        for (int64_t i = 0; i < inner; ++i) d[i] = accumulate ? d[i] + s[i] : s[i];
+    const int64_t run = len * inner;
+    parallel_for(outer, std::max<int64_t>(1, kGrain / std::max<int64_t>(1, run)), [&](int64_t b, int64_t e) {
+      for (int64_t o = b; o < e; ++o) {
+        const float* s = src + (o * src_axis + src_at) * inner;
+        float* d = dst + (o * dst_axis + dst_at) * inner;
+        if (accumulate)
+          for (int64_t i = 0; i < run; ++i) d[i] += s[i];
+        else
+          std::copy_n(s, run, d);
       }
     });
   }

@@ -32,9 +32,10 @@ static constexpr int64_t kRows = 64;
 // (insert_select), the reference this must equal (tests/nn/test_model.cpp, "knn ...").
 static constexpr int64_t kLanes = 16, kDepth = 32, kGroup = kLanes * kDepth;
 // 8 floats as one value (GCC/Clang vector extension; one AVX register): the vertical minima,
-// which GCC 12 does not vectorise from a plain loop, kLanes / 8 of them side by side. (A 16-float
+// which GCC 12 does not vectorise from a plain loop, two of them side by side. (A 16-float
 // value is one AVX-512 register but is spilled to the stack, lane by lane, on AVX2.)
-static constexpr int64_t kVec = 8, kVecs = kLanes / kVec;
+static constexpr int64_t kVec = 8;
+static_assert(kLanes == 2 * kVec, "select_row's minima are two 8-float halves");
 using Lanes = float __attribute__((vector_size(kVec * sizeof(float))));
 
 // One pass keeping the k best so far sorted by (distance, index): a later point enters only when
@@ -90,14 +91,17 @@ static void select_row(const float* d, int64_t N, int64_t k, bool bounded, RowSe
     s.minima.resize(size_t(blocks));
     for (int64_t g = 0; g < groups; ++g) {
       const float* v = d + g * kGroup;
-      Lanes m[kVecs], x;
-      for (int64_t h = 0; h < kVecs; ++h) std::memcpy(&m[h], v + h * kVec, sizeof x);
-      for (int64_t r = 1; r < kDepth; ++r)
-        for (int64_t h = 0; h < kVecs; ++h) {
-          std::memcpy(&x, v + r * kLanes + h * kVec, sizeof x);
-          m[h] = x < m[h] ? x : m[h];
-        }
-      std::memcpy(s.minima.data() + g * kLanes, m, sizeof m);
+      Lanes m0, m1, x;  // the group's two halves, in registers
+      std::memcpy(&m0, v, sizeof x);
+      std::memcpy(&m1, v + kVec, sizeof x);
+      for (int64_t r = 1; r < kDepth; ++r) {
+        std::memcpy(&x, v + r * kLanes, sizeof x);
+        m0 = x < m0 ? x : m0;
+        std::memcpy(&x, v + r * kLanes + kVec, sizeof x);
+        m1 = x < m1 ? x : m1;
+      }
+      std::memcpy(s.minima.data() + g * kLanes, &m0, sizeof x);
+      std::memcpy(s.minima.data() + g * kLanes + kVec, &m1, sizeof x);
     }
     // τ = the k-th smallest minimum: the smallest key T with k keys ≤ T, by bisection over the
     // 32-bit keys (32 branch-free counting passes over the minima, cheaper than a partial sort).

@@ -1,7 +1,7 @@
 // bench.cpp: `qloss bench` — measured performance, never a timed unit test.
 //
 //   qloss bench [--preset paper] [--batch 4] [--points 2500] [--threads T] [--steps 5] [--warmup 2]
-//               [--mesh FILE] [--json FILE]
+//               [--mesh FILE] [--json FILE] [--ops]
 // times full training steps — tools/train/train_step.h's train_step(), exactly what `qloss train` runs —
 // on the input tools/scripts/baseline/bench_step.py builds for PyTorch (tools/bench_step.h), and reports
 // the median / min / max step time, the median step's stages (core/profile.h), GFLOP/s against the
@@ -36,7 +36,7 @@ namespace qloss {
 
 static const char* kBenchUsage =
     "usage: qloss bench [--preset paper|lite] [--batch B] [--points N] [--encoder-points M] [--threads T]\n"
-    "                   [--steps S] [--warmup W] [--mesh FILE] [--json FILE]\n"
+    "                   [--steps S] [--warmup W] [--mesh FILE] [--json FILE] [--ops]\n"
     "       qloss bench --chamfer [--batch B] [--points N] [--threads T] [--reps R] [--json FILE]";
 
 // The stages of a step, in order, as the StageTimer scopes name them, and what each one covers.
@@ -80,7 +80,9 @@ static const char* kBenchHelp =
     "  --steps S       timed steps (default 5)\n"
     "  --warmup W      untimed steps first (default 2)\n"
     "  --mesh FILE     the mesh to copy instead of sample.obj ('part': the generated one)\n"
-    "  --json FILE     also write the figures as JSON\n\n"
+    "  --json FILE     also write the figures as JSON\n"
+    "  --ops           split the backward by op: each op's gradient as a stage \"backward: OP\" (the op\n"
+    "                  names of core/op_list.h), after the table's stages; \"backward\" keeps the rest\n\n"
     "Reported: median / min / max step time; the stages of the median step (the lower middle one for\n"
     "even S), from core/profile.h's stage timers:\n"
     "%s\n"
@@ -152,6 +154,7 @@ struct StepOptions {
   ModelConfig model;
   int64_t B = 4, N = 2500, threads = 1, steps = 5, warmup = 2;
   std::string mesh, json;
+  bool ops = false;  // --ops: the backward per op
 };
 
 struct StepTiming {
@@ -241,6 +244,7 @@ static int step_mode(const StepOptions& o) {
               (long long)o.warmup, (long long)o.steps);
 
   profile_enable(true);
+  profile_ops(o.ops);
   std::vector<StepTiming> steps;
   for (int64_t i = 0; i < o.warmup + o.steps; ++i) {
     Rng uv = Rng(0, 4).split(uint64_t(i));
@@ -314,6 +318,7 @@ static int bench_command(int argc, char** argv) {
   o.mesh = args.text("mesh", default_bench_mesh());
   if (o.mesh == "part") o.mesh.clear();  // the generated stand-in, as without $QLOSS_SHARED
   o.json = json;
+  o.ops = args.flag("ops");
   args.finish();
   if (N < o.model.patches || N < o.model.k)
     throw UsageError("--points must be at least " + std::to_string(std::max(o.model.patches, o.model.k)) +

@@ -42,6 +42,11 @@ set(bench_test "qloss bench: a tiny lite run exits 0 and writes its JSON")
 add_test(NAME "${bench_test}"
          COMMAND sh -c "$<TARGET_FILE:qloss> bench --preset lite --batch 2 --points 256 --steps 1 --warmup 0 --threads 1 --json bench_cli.json && grep -q '\"stages_s\"' bench_cli.json && grep -q '\"median_s\"' bench_cli.json")
 set_tests_properties("${bench_test}" PROPERTIES PASS_REGULAR_EXPRESSION "stage of the median step")
+# --ops: the backward split by op, each op's gradient its own stage.
+set(bench_test "qloss bench: --ops times each op's backward as its own stage")
+add_test(NAME "${bench_test}"
+         COMMAND qloss bench --preset lite --batch 2 --points 256 --steps 1 --warmup 0 --threads 1 --ops)
+set_tests_properties("${bench_test}" PROPERTIES PASS_REGULAR_EXPRESSION "backward: edge_conv +[0-9.]+ ")
 foreach(args "--batch 0" "--batch 1" "--points 10" "--preset huge" "--steps 0" "--warmup -1" "--reps 3" "--chamfer --steps 2")
   set(bench_test "qloss bench: '${args}' is a usage error (exit 2)")
   add_test(NAME "${bench_test}" COMMAND sh -c "$<TARGET_FILE:qloss> bench ${args} 2>&1; test $? -eq 2")
