@@ -32,8 +32,13 @@ add_compile_definitions(EIGEN_DONT_PARALLELIZE QLOSS_VERSION="${PROJECT_VERSION}
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
 # -fno-math-errno: sqrt, exp, ... never set errno (nothing reads it after a math call), which lets
 # loops with std::sqrt vectorise (Adam). Results are unchanged: IEEE operations round the same in
-# every lane, and the ISO C++ mode keeps -ffp-contract=off (no fused multiply-adds are invented).
+# every lane.
 add_compile_options(-fno-math-errno)
+# -ffp-contract=off: no fused multiply-add the source does not write (std::fma, Eigen's kernels).
+# GCC's default for C++ — even with -std=c++20 — is to fuse a * b + c where its optimiser finds it,
+# so a result's bits would depend on inlining and vectorisation choices (a vector loop and its
+# scalar tail could round differently); with it off, every expression rounds as written.
+add_compile_options(-ffp-contract=off)
 # -fno-trapping-math: floating-point operations raise no traps the program looks at (nothing reads
 # the exception flags), so a select like `v > 0 ? v : v * slope` may compute both sides in vector
 # lanes; with the default GCC keeps such loops scalar (the EdgeConv max, the kNN pass). Values are

@@ -3,7 +3,11 @@
 // from core ops (see edge_conv.h for the math).
 #include "nn/edge_conv.h"
 
+#if defined(__FMA__)
+#include <immintrin.h>
+#endif
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "core/autograd.h"
@@ -38,36 +42,118 @@ static T* scratch(int64_t n) {
 }
 static bool takes_max(float v, float best) { return v > best || (std::isnan(v) && !std::isnan(best)); }
 
-// The per-edge inner loops over C channels, written with unaliased pointers and selects instead
-// of branches so that they vectorise (each channel is independent: the same bits as a scalar loop).
-// best = leaky(BN(p + q)) (first = true) or best = max(best, that), NaN winning as in max().
-static void edge_max(const float* __restrict p, const float* __restrict q, const float* __restrict scale,
-                     const float* __restrict shift, float slope, bool first, float* __restrict best, int64_t C) {
-  for (int64_t c = 0; c < C; ++c) {
-    const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
-    best[c] = (first | (v > best[c]) | (v != v)) ? v : best[c];  // | not ||: no branch
+// ---- The walks over one point's k edges (forward max, forward centred sum, backward argmax).
+// Eight channels at a time are held in registers across the k neighbours (GCC vector values; the
+// neighbours' Q rows are gathered by pointer), then the C mod 8 last channels one by one. Every
+// lane computes exactly what the scalar code computes for its channel — the same operations in
+// the same order, fma included — so the backward's argmax search sees the forward's bits.
+using V8 = float __attribute__((vector_size(8 * sizeof(float))));
+using I8 = int32_t __attribute__((vector_size(8 * sizeof(int32_t))));
+static inline V8 load8(const float* p) {
+  V8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+static inline void store8(float* p, V8 v) { std::memcpy(p, &v, sizeof v); }
+static inline V8 fma8(V8 a, V8 b, V8 c) {  // a b + c, one rounding per lane
+#if defined(__FMA__)
+  return V8(_mm256_fmadd_ps(__m256(a), __m256(b), __m256(c)));
+#else
+  for (int l = 0; l < 8; ++l) a[l] = std::fma(a[l], b[l], c[l]);
+  return a;
+#endif
+}
+static inline V8 edge_value8(V8 p, V8 q, V8 scale, V8 shift, float slope) {  // edge_value, 8 lanes
+  const V8 v = fma8(p + q, scale, shift), negative = v * slope;
+  return v > 0.0f ? v : negative;
+}
+
+// h_c = max over the k edges of leaky(BN(p + q_j)), NaN winning as in max().
+static void edge_row_max(const float* p, const float* const* q, int64_t k, const float* scale, const float* shift,
+                         float slope, float* h, int64_t C) {
+  int64_t c = 0;
+  for (; c + 8 <= C; c += 8) {
+    const V8 pc = load8(p + c), sc = load8(scale + c), sh = load8(shift + c);
+    V8 best = edge_value8(pc, load8(q[0] + c), sc, sh, slope);
+    for (int64_t j = 1; j < k; ++j) {
+      const V8 v = edge_value8(pc, load8(q[j] + c), sc, sh, slope);
+      best = ((v > best) | (v != v)) ? v : best;
+    }
+    store8(h + c, best);
+  }
+  for (; c < C; ++c) {
+    float best = edge_value(p[c], q[0][c], scale[c], shift[c], slope);
+    for (int64_t j = 1; j < k; ++j) {
+      const float v = edge_value(p[c], q[j][c], scale[c], shift[c], slope);
+      best = (v > best || v != v) ? v : best;
+    }
+    h[c] = best;
   }
 }
-// acc += (p + q − mean)²: one edge's terms of the centred sum.
-static void edge_centred(const float* __restrict p, const float* __restrict q, const float* __restrict mean,
-                         float* __restrict acc, int64_t C) {
-  for (int64_t c = 0; c < C; ++c) {
-    const float d = p[c] + q[c] - mean[c];
-    acc[c] += d * d;
+
+// acc_c += Σ_j (p + q_j − mean)², the float sum over j in order, then added in double.
+static void edge_row_centred(const float* p, const float* const* q, int64_t k, const float* mean, double* acc,
+                             int64_t C) {
+  int64_t c = 0;
+  for (; c + 8 <= C; c += 8) {
+    const V8 pc = load8(p + c), m = load8(mean + c);
+    V8 sum = V8{};
+    for (int64_t j = 0; j < k; ++j) {
+      const V8 d = pc + load8(q[j] + c) - m;
+      sum = sum + d * d;
+    }
+    for (int l = 0; l < 8; ++l) acc[c + l] += sum[l];
+  }
+  for (; c < C; ++c) {
+    float sum = 0.0f;
+    for (int64_t j = 0; j < k; ++j) {
+      const float d = p[c] + q[j][c] - mean[c];
+      sum += d * d;
+    }
+    acc[c] += sum;
   }
 }
-// The backward's walk over one edge slot j (visited last to first): where the edge's value is the
-// output h (NaN: where both are NaN), slot[c] = j and ystar[c] = p + q; sq += q.
-static void edge_argmax(const float* __restrict p, const float* __restrict q, const float* __restrict h,
-                        const float* __restrict scale, const float* __restrict shift, float slope, int32_t j,
-                        int32_t* __restrict slot, float* __restrict ystar, float* __restrict sq, int64_t C) {
-  for (int64_t c = 0; c < C; ++c) {
-    const float v = edge_value(p[c], q[c], scale[c], shift[c], slope);
-    const bool hit = (v == h[c]) | ((v != v) & (h[c] != h[c]));
-    slot[c] = hit ? j : slot[c];
-    ystar[c] = hit ? p[c] + q[c] : ystar[c];
-    sq[c] += q[c];
+
+// The backward's walk, slots last to first: slot_c = the first j whose value is the output h_c
+// (NaN: the first NaN), ystar_c = p + q there, sq_c = Σ_j q_j (summed from j = k − 1 down).
+static void edge_row_argmax(const float* p, const float* const* q, int64_t k, const float* h, const float* scale,
+                            const float* shift, float slope, uint16_t* slot, float* ystar, float* sq, int64_t C) {
+  int64_t c = 0;
+  for (; c + 8 <= C; c += 8) {
+    const V8 pc = load8(p + c), hc = load8(h + c), sc = load8(scale + c), sh = load8(shift + c);
+    const I8 hnan = hc != hc;
+    I8 at = I8{};
+    V8 ys = V8{}, sum = V8{};
+    for (int64_t j = k - 1; j >= 0; --j) {
+      const V8 qj = load8(q[j] + c), v = edge_value8(pc, qj, sc, sh, slope);
+      const I8 hit = (v == hc) | ((v != v) & hnan);
+      at = hit ? I8{} + int32_t(j) : at;
+      ys = hit ? pc + qj : ys;
+      sum = sum + qj;
+    }
+    for (int l = 0; l < 8; ++l) slot[c + l] = uint16_t(at[l]);
+    store8(ystar + c, ys);
+    store8(sq + c, sum);
   }
+  for (; c < C; ++c) {
+    int32_t at = 0;
+    float ys = 0.0f, sum = 0.0f;
+    for (int64_t j = k - 1; j >= 0; --j) {
+      const float v = edge_value(p[c], q[j][c], scale[c], shift[c], slope);
+      if (v == h[c] || (v != v && h[c] != h[c])) at = int32_t(j), ys = p[c] + q[j][c];
+      sum += q[j][c];
+    }
+    slot[c] = uint16_t(at);
+    ystar[c] = ys;
+    sq[c] = sum;
+  }
+}
+
+// The k neighbours' Q rows of row r, as pointers into PQ (B N, 2C), in a per-thread scratch.
+static const float* const* neighbour_q(const float* PQ, const int32_t* NB, int64_t r, int64_t k, int64_t C) {
+  const float** q = scratch<const float*>(k);
+  for (int64_t j = 0; j < k; ++j) q[j] = PQ + int64_t(NB[r * k + j]) * 2 * C + C;
+  return q;
 }
 
 // ---- edge_conv: feat (B, N, D), neighbours (B, N, k) -> h (B, N, C); W = [W1 | W2] (C, 2D).
@@ -113,11 +199,7 @@ static void edge_conv_forward(EdgeConvSaved& s, const float* feat, const float* 
       [&](const std::vector<double>& mean) {
         std::vector<float> m(mean.begin(), mean.end());
         return channel_sums(rows, C, [&](int64_t r, double* acc) {
-          const float* p = PQ + r * 2 * C;
-          float* row = scratch(C);
-          std::fill(row, row + C, 0.0f);
-          for (int64_t j = 0; j < k; ++j) edge_centred(p, PQ + int64_t(NB[r * k + j]) * 2 * C + C, m.data(), row, C);
-          for (int64_t c = 0; c < C; ++c) acc[c] += row[c];
+          edge_row_centred(PQ + r * 2 * C, neighbour_q(PQ, NB, r, k, C), k, m.data(), acc, C);
         });
       });
 
@@ -126,11 +208,8 @@ static void edge_conv_forward(EdgeConvSaved& s, const float* feat, const float* 
   const BnTerms& t = s.t;
   parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
     const float *scale = t.scale.data(), *shift = t.shift.data();
-    for (int64_t r = r0; r < r1; ++r) {
-      const float* p = PQ + r * 2 * C;
-      for (int64_t j = 0; j < k; ++j)
-        edge_max(p, PQ + int64_t(NB[r * k + j]) * 2 * C + C, scale, shift, slope, j == 0, H + r * C, C);
-    }
+    for (int64_t r = r0; r < r1; ++r)
+      edge_row_max(PQ + r * 2 * C, neighbour_q(PQ, NB, r, k, C), k, scale, shift, slope, H + r * C, C);
   });
 }
 
@@ -155,13 +234,8 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
   const std::vector<double> sums = channel_sums(rows, 2 * C, [&](int64_t r, double* acc) {
     const float *scale = t.scale.data(), *shift = t.shift.data();
     const float *p = PQ + r * 2 * C, *h = H + r * C;
-    uint16_t* a = A + r * C;
-    float *ystar = scratch(C), *sq = SQ.data() + r * C;
-    int32_t* slot = scratch<int32_t>(C);  // as int32: the same vector width as the floats
-    std::fill(slot, slot + C, 0);
-    for (int64_t j = k - 1; j >= 0; --j)
-      edge_argmax(p, PQ + int64_t(NB[r * k + j]) * 2 * C + C, h, scale, shift, slope, int32_t(j), slot, ystar, sq, C);
-    for (int64_t c = 0; c < C; ++c) a[c] = uint16_t(slot[c]);
+    float* ystar = scratch(C);
+    edge_row_argmax(p, neighbour_q(PQ, NB, r, k, C), k, h, scale, shift, slope, A + r * C, ystar, SQ.data() + r * C, C);
     for (int64_t c = 0; c < C; ++c) {
       const float d = g[r * C + c] * (h[c] > 0.0f ? 1.0f : slope);  // leaky keeps the sign
       dv[size_t(r * C + c)] = d;
