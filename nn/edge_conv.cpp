@@ -40,7 +40,6 @@ static T* scratch(int64_t n) {
   if (int64_t(buffer.size()) < n) buffer.resize(size_t(n));
   return buffer.data();
 }
-static bool takes_max(float v, float best) { return v > best || (std::isnan(v) && !std::isnan(best)); }
 
 // ---- The walks over one point's k edges (forward max, forward centred sum, backward argmax).
 // Eight channels at a time are held in registers across the k neighbours (GCC vector values; the
@@ -325,6 +324,19 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
   return h;
 }
 
+// One point's row of the head's max: v = leaky(BN(y)); the first point sets best and a, a later
+// one replaces them when strictly larger, or NaN over a number (a NaN stays). Selects, no branch:
+// the loop vectorises.
+static void head_max_row(const float* __restrict y, const float* __restrict scale, const float* __restrict shift,
+                         float slope, int32_t i, float* __restrict best, int32_t* __restrict a, int64_t n) {
+  for (int64_t c = 0; c < n; ++c) {
+    const float v = leaky(y[c] * scale[c] + shift[c], slope), held = best[c];
+    const bool take = (i == 0) | (v > held) | ((v != v) & (held == held));
+    best[c] = take ? v : held;
+    a[c] = take ? i : a[c];
+  }
+}
+
 // ---- conv_bn_lrelu_max (the head): x (B, N, D) -> out (B, C) = max over points of LeakyReLU(BN(x Wᵀ)).
 
 // What the backward needs: x, W, γ, the argmax point and the conv output there, the BN terms.
@@ -370,13 +382,9 @@ static void conv_bn_lrelu_max_forward(HeadSaved& s, const float* x, const float*
       const int64_t b = task / blocks, c0 = (task % blocks) * 256, c1 = std::min(C, c0 + 256);
       float* best = out + b * C;
       int32_t* a = s.arg.data() + b * C;
-      for (int64_t i = 0; i < N; ++i) {
-        const float* yr = Y + (b * N + i) * C;
-        for (int64_t c = c0; c < c1; ++c) {
-          const float v = leaky(yr[c] * t.scale[size_t(c)] + t.shift[size_t(c)], slope);
-          if (i == 0 || takes_max(v, best[c])) best[c] = v, a[c] = int32_t(i);
-        }
-      }
+      for (int64_t i = 0; i < N; ++i)
+        head_max_row(Y + (b * N + i) * C + c0, t.scale.data() + c0, t.shift.data() + c0, slope, int32_t(i),
+                     best + c0, a + c0, c1 - c0);
     }
   });
   s.yarg.resize(size_t(B * C));

@@ -30,12 +30,14 @@ static void check_same_gradients(const Tensor& xa, const Tensor& xb, const Layer
 }
 
 TEST_CASE("edge_conv: the fused layer equals its composition (train and eval, outputs, gradients, statistics)") {
+  // C = 6: the per-channel code alone; C = 13: one block of 8 channels in vector registers, then 5.
   for (const bool training : {true, false})
-    for (const int64_t D : {3, 5}) {
+    for (const auto [D, C] : {std::pair<int64_t, int64_t>{3, 6}, {5, 6}, {3, 13}, {4, 16}}) {
       CAPTURE(training);
       CAPTURE(D);
-      const int64_t B = 2, N = 14, k = 4, C = 6;
-      Rng rng(40 + uint64_t(D), training);
+      CAPTURE(C);
+      const int64_t B = 2, N = 14, k = 4;
+      Rng rng(40 + uint64_t(D + C), training);
       const std::vector<float> values = normal_values(B * N * D, rng), R = normal_values(B * N * C, rng);
       Tensor f1 = as_tensor(values, {B, N, D}).set_requires_grad(true), f2 = as_tensor(values, {B, N, D}).set_requires_grad(true);
       const Indices graph = knn(f1, k);
@@ -53,22 +55,24 @@ TEST_CASE("edge_conv: the fused layer equals its composition (train and eval, ou
 }
 
 TEST_CASE("conv_bn_lrelu_max: the fused head equals its composition (train and eval)") {
-  for (const bool training : {true, false}) {
-    CAPTURE(training);
-    const int64_t B = 3, N = 9, D = 5, C = 7;
-    Rng rng(50, training);
-    const std::vector<float> values = normal_values(B * N * D, rng), R = normal_values(B * C, rng);
-    Tensor x1 = as_tensor(values, {B, N, D}).set_requires_grad(true), x2 = as_tensor(values, {B, N, D}).set_requires_grad(true);
-    Layer a(D, C, 8), b(D, C, 8);
-    b.copy_from(a);
-    a.train(training);
-    b.train(training);
-    Tensor fused = conv_bn_lrelu_max(x1, a.conv, a.bn, 0.2f), composed = conv_bn_lrelu_max_reference(x2, b.conv, b.bn, 0.2f);
-    check_close(fused, composed, "output", 1e-5, 1e-5);
-    fused.backward(as_tensor(R, fused.shape()));
-    composed.backward(as_tensor(R, composed.shape()));
-    check_same_gradients(x1, x2, a, b);
-  }
+  for (const bool training : {true, false})
+    for (const int64_t C : {7, 19}) {
+      CAPTURE(training);
+      CAPTURE(C);
+      const int64_t B = 3, N = 9, D = 5;
+      Rng rng(50 + uint64_t(C), training);
+      const std::vector<float> values = normal_values(B * N * D, rng), R = normal_values(B * C, rng);
+      Tensor x1 = as_tensor(values, {B, N, D}).set_requires_grad(true), x2 = as_tensor(values, {B, N, D}).set_requires_grad(true);
+      Layer a(D, C, 8), b(D, C, 8);
+      b.copy_from(a);
+      a.train(training);
+      b.train(training);
+      Tensor fused = conv_bn_lrelu_max(x1, a.conv, a.bn, 0.2f), composed = conv_bn_lrelu_max_reference(x2, b.conv, b.bn, 0.2f);
+      check_close(fused, composed, "output", 1e-5, 1e-5);
+      fused.backward(as_tensor(R, fused.shape()));
+      composed.backward(as_tensor(R, composed.shape()));
+      check_same_gradients(x1, x2, a, b);
+    }
 }
 
 TEST_CASE("patch_input: the factored first decoder layer equals conv on [uv, z]") {
