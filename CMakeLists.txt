@@ -16,6 +16,8 @@ option(QLOSS_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 option(QLOSS_TESTS "Build the doctest suites" ON)
 option(QLOSS_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; everything with ASan + UBSan)" OFF)
 option(QLOSS_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (implies QLOSS_STATIC=OFF)" OFF)
+set(QLOSS_MPI AUTO CACHE STRING "Build qloss-mpi, data-parallel training over MPI (tools/mpi/): AUTO (when MPI is found), ON or OFF")
+set_property(CACHE QLOSS_MPI PROPERTY STRINGS AUTO ON OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -55,6 +57,20 @@ if(QLOSS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+# qloss-mpi: ON requires MPI; AUTO builds it when find_package finds MPI's C++ side, but not in the
+# sanitizer and fuzzing builds (Open MPI's own allocations at exit would read as leaks).
+set(QLOSS_BUILD_MPI OFF)
+if(QLOSS_MPI STREQUAL "ON")
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  set(QLOSS_BUILD_MPI ON)
+elseif(QLOSS_MPI STREQUAL "AUTO" AND NOT QLOSS_SANITIZE AND NOT QLOSS_FUZZ)
+  find_package(MPI QUIET COMPONENTS CXX)
+  set(QLOSS_BUILD_MPI ${MPI_CXX_FOUND})
+elseif(NOT QLOSS_MPI STREQUAL "OFF" AND NOT QLOSS_MPI STREQUAL "AUTO")
+  message(FATAL_ERROR "QLOSS_MPI must be AUTO, ON or OFF, got '${QLOSS_MPI}'")
+endif()
+message(STATUS "qloss-mpi (QLOSS_MPI=${QLOSS_MPI}): ${QLOSS_BUILD_MPI}")
 
 # Everything includes from the repository root: #include "core/tensor.h".
 include_directories(${CMAKE_SOURCE_DIR})

@@ -141,18 +141,26 @@ std::vector<float> grid_uv(int64_t M) {
   return uv;
 }
 
-Tensor AtlasNetDecoder::forward(const Tensor& z, Rng* uv_rng) {
+Tensor AtlasNetDecoder::forward(const Tensor& z, Rng* uv_rng, const BatchShard& shard) {
   QLOSS_CHECK(z.rank() == 2 && z.size(1) == latent, "AtlasNet: latent of shape ", z.shape().str(), ", expected [B, ",
               latent, "]");
   const int64_t B = z.size(0), M = points_per_patch, P = B * M, count = int64_t(patches.size());
+  const int64_t first = shard.global > 0 ? shard.first : 0, global = shard.global > 0 ? shard.global : B;
+  QLOSS_CHECK(first >= 0 && first + B <= global, "AtlasNet: shapes [", first, ", ", first + B, ") of a batch of ",
+              global);
   const std::vector<float> grid = uv_rng ? std::vector<float>() : grid_uv(M);
   std::vector<Tensor> outs;
   for (auto& patch : patches) {
-    // uv (1, 2, B M): column b M + m; drawn per shape in the order u_0..u_{M-1}, v_0..v_{M-1}.
+    // uv (1, 2, B M): column b M + m; drawn per shape of the global batch in the order
+    // u_0..u_{M-1}, v_0..v_{M-1}; shape b of the shard is shape first + b of the batch.
     std::vector<float> uv(size_t(2 * P));
-    for (int64_t b = 0; b < B; ++b)
-      for (int64_t i = 0; i < 2 * M; ++i)
-        uv[size_t((i / M) * P + b * M + i % M)] = uv_rng ? uv_rng->uniform() : grid[size_t(i)];
+    for (int64_t g = 0; g < global; ++g) {
+      const int64_t b = g - first;
+      for (int64_t i = 0; i < 2 * M; ++i) {
+        const float value = uv_rng ? uv_rng->uniform() : grid[size_t(i)];
+        if (b >= 0 && b < B) uv[size_t((i / M) * P + b * M + i % M)] = value;
+      }
+    }
     outs.push_back(patch->forward(Tensor::from({1, 2, P}, std::move(uv)), z));  // (1, 3, B M)
   }
   // (1, 3, patches B M), columns (patch, b, m) -> (B, patches M, 3)

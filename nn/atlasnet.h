@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/rng.h"
+#include "nn/batch_comm.h"
 #include "nn/batchnorm.h"
 #include "nn/bn_relu_conv.h"
 #include "nn/layers.h"
@@ -57,8 +58,10 @@ class AtlasNetDecoder : public Module {
  public:
   AtlasNetDecoder(int64_t latent, int64_t patches, int64_t points_per_patch);
   // z (B, latent) -> (B, patches * points_per_patch, 3). With an Rng, uv is drawn uniformly from it
-  // (training); without, every patch uses the regular grid of grid_uv().
-  Tensor forward(const Tensor& z, Rng* uv_rng);
+  // (training); without, every patch uses the regular grid of grid_uv(). With a shard, z holds
+  // shapes [first, first + B) of a global batch: the Rng is drawn for all `global` shapes in order
+  // and each shape keeps the uv drawn for its global index, as a forward of the whole batch would.
+  Tensor forward(const Tensor& z, Rng* uv_rng, const BatchShard& shard = {});
 
   std::vector<std::unique_ptr<PointGenCon>> patches;
   int64_t latent, points_per_patch;

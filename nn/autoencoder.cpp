@@ -50,14 +50,14 @@ AutoEncoder::AutoEncoder(const ModelConfig& c)
 // The stage timers of `qloss bench` (core/profile.h) wrap the two halves here; stages are flat, so
 // "encoder convs" gets what the knn and edge_conv ops' own "knn" and "edge features" stages
 // leave (the head, Linear, BN, ReLU).
-Tensor AutoEncoder::forward(const Tensor& x, Rng* uv_rng) {
+Tensor AutoEncoder::forward(const Tensor& x, Rng* uv_rng, const BatchShard& shard) {
   Tensor z;
   {
     StageTimer timer("encoder convs");
-    z = encoder.forward(encoder_input(x, uv_rng));
+    z = encoder.forward(encoder_input(x, uv_rng, shard));
   }
   StageTimer timer("decoder");
-  return decoder.forward(z, uv_rng);
+  return decoder.forward(z, uv_rng, shard);
 }
 
 Tensor AutoEncoder::encode(const Tensor& x) { return encoder.forward(encoder_input(x, nullptr)); }
@@ -65,7 +65,7 @@ Tensor AutoEncoder::encode(const Tensor& x) { return encoder.forward(encoder_inp
 // Streams of encoder_input's subsets, apart from any other split of the uv generator.
 static constexpr uint64_t kEncoderStreams = 0x656e636f64657200;  // "encoder\0"
 
-Tensor AutoEncoder::encoder_input(const Tensor& x, const Rng* rng) const {
+Tensor AutoEncoder::encoder_input(const Tensor& x, const Rng* rng, const BatchShard& shard) const {
   QLOSS_CHECK(x.rank() == 3 && x.size(2) == 3, "model input must be (B, N, 3)");
   const int64_t B = x.size(0), N = x.size(1), M = config.encoder_points;
   if (M <= 0 || M >= N) return x;
@@ -73,7 +73,7 @@ Tensor AutoEncoder::encoder_input(const Tensor& x, const Rng* rng) const {
   std::vector<int64_t> pick(static_cast<size_t>(N));
   for (int64_t b = 0; b < B; ++b) {
     if (rng) {  // the first M of a Fisher-Yates shuffle of 0..N-1
-      Rng r = rng->split(kEncoderStreams + uint64_t(b));
+      Rng r = rng->split(kEncoderStreams + uint64_t(shard.first + b));
       for (int64_t i = 0; i < N; ++i) pick[size_t(i)] = i;
       for (int64_t i = 0; i < M; ++i) std::swap(pick[size_t(i)], pick[size_t(i + r.below(uint32_t(N - i)))]);
     } else {

@@ -45,15 +45,17 @@ class Encoder : public Module {
 class AutoEncoder : public Module {
  public:
   explicit AutoEncoder(const ModelConfig& c);
-  // uv_rng: random uv (training) when given, the regular grid otherwise.
-  Tensor forward(const Tensor& x, Rng* uv_rng);
+  // uv_rng: random uv (training) when given, the regular grid otherwise. shard: x is that part of
+  // a global batch (nn/batch_comm.h); every random draw is the one of its shape in the whole batch.
+  Tensor forward(const Tensor& x, Rng* uv_rng, const BatchShard& shard = {});
   // The latent alone, (B, N, 3) -> (B, latent): the encoder's output after Linear, BN and ReLU,
   // exactly what forward hands the decoder (in eval mode: the embedding of each shape).
   Tensor encode(const Tensor& x);
   // What the encoder sees of x (B, N, 3): x itself when config.encoder_points is 0 or >= N, else
   // (B, M, 3) with M = encoder_points: with rng, each shape's M points drawn without replacement
-  // from a split of rng per shape (rng itself does not advance); without, points floor(i N / M), i < M.
-  Tensor encoder_input(const Tensor& x, const Rng* rng) const;
+  // from a split of rng per shape (rng itself does not advance) — the split of shape shard.first + b
+  // for shape b; without, points floor(i N / M), i < M.
+  Tensor encoder_input(const Tensor& x, const Rng* rng, const BatchShard& shard = {}) const;
 
   ModelConfig config;
   Encoder encoder;

@@ -4,6 +4,11 @@
 // num_batches_tracked (bn_terms), the backward's coefficients (bn_grad) and the dx of one value
 // (BnChannel::dx; bn_add_input_grad over a channel-first tensor) — and the deterministic
 // reductions those ops (and patch_input) sum with. Internal to nn/. The formulas: nn/batchnorm.h.
+//
+// Data-parallel training (nn/batch_comm.h) hooks in here and only here: with R > 1 ranks, each op
+// sees its shard of the batch, and bn_terms / bn_grad add the ranks' partial sums so that every
+// shard is normalised with the whole batch's statistics and back-propagates the whole batch's
+// Σ g and Σ g x̂. The ops stay unaware of it: see bn_terms and bn_grad.
 #pragma once
 #include <array>
 #include <cmath>
@@ -12,6 +17,7 @@
 #include "core/autograd.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "nn/batch_comm.h"
 #include "nn/batchnorm.h"
 
 namespace qloss {
@@ -85,30 +91,48 @@ struct BnTerms {
   std::vector<double> mean, rstd;
   std::vector<float> scale, shift;
   bool training = false;
-  double n = 0.0;  // values per channel
+  double n = 0.0;  // values per channel (of the whole batch)
+  // Empty but in sharded training (R > 1 ranks), where mean is the shard's own mean — what the ops'
+  // backward passes centre on — and offset the shard's mean less the whole batch's, per channel.
+  std::vector<double> offset;
 };
 
 // sum() gives Σ y per channel and centred(mean) Σ (y − mean)²: the op's two passes over its values
 // (n per channel), run in training only. Training: mean, biased var, ++num_batches_tracked and
 //   running_mean ← (1 − m) running_mean + m mean,  running_var ← (1 − m) running_var + m var n/(n − 1).
+// Sharded (batch_comm() of R > 1 ranks): both sums and n are the ranks' partials added in rank
+// order (Σ y first, then Σ (y − μ)² about the whole batch's mean μ), so mean, var, the affine and the
+// running statistics are the whole batch's; then t.mean becomes the shard's mean ȳ and t.offset
+// ȳ − μ (bn_grad's rewrite). Every rank gets the same bits.
 template <class Sum, class Centred>
 BnTerms bn_terms(const BnLayer& bn, int64_t n, Sum&& sum, Centred&& centred) {
   const int64_t C = bn.channels;
   BnTerms t{std::vector<double>(size_t(C)), std::vector<double>(size_t(C)), std::vector<float>(size_t(C)),
-            std::vector<float>(size_t(C)), bn.training, double(n)};
+            std::vector<float>(size_t(C)), bn.training, double(n), {}};
   float *rm = bn.running_mean, *rv = bn.running_var;
   const float *w = bn.weight, *b = bn.bias;
-  std::vector<double> var(static_cast<size_t>(C));
+  std::vector<double> var(static_cast<size_t>(C)), shard_mean;
+  BatchComm& comm = batch_comm();
+  const bool sharded = t.training && comm.size() > 1;
   if (t.training) {
-    QLOSS_CHECK(n > 1, "batch_norm: training needs more than one value per channel");
+    std::vector<double> s = sum();
+    double count = double(n);
+    if (sharded) {  // [Σ y | n] of the whole batch
+      for (int64_t c = 0; c < C; ++c) shard_mean.push_back(s[size_t(c)] / double(n));
+      s.push_back(count);
+      comm.sum(s.data(), C + 1);
+      count = s[size_t(C)];
+      t.n = count;
+    }
+    QLOSS_CHECK(count > 1, "batch_norm: training needs more than one value per channel");
     if (bn.num_batches_tracked) ++*bn.num_batches_tracked;
-    const std::vector<double> s = sum();
-    for (int64_t c = 0; c < C; ++c) t.mean[size_t(c)] = s[size_t(c)] / double(n);
-    const std::vector<double> ss = centred(t.mean);
+    for (int64_t c = 0; c < C; ++c) t.mean[size_t(c)] = s[size_t(c)] / count;
+    std::vector<double> ss = centred(t.mean);
+    if (sharded) comm.sum(ss.data(), C);
     for (int64_t c = 0; c < C; ++c) {
-      var[size_t(c)] = ss[size_t(c)] / double(n);
+      var[size_t(c)] = ss[size_t(c)] / count;
       rm[c] = float((1.0 - bn.momentum) * rm[c] + bn.momentum * t.mean[size_t(c)]);
-      rv[c] = float((1.0 - bn.momentum) * rv[c] + bn.momentum * var[size_t(c)] * double(n) / double(n - 1));
+      rv[c] = float((1.0 - bn.momentum) * rv[c] + bn.momentum * var[size_t(c)] * count / (count - 1.0));
     }
   } else {
     for (int64_t c = 0; c < C; ++c) t.mean[size_t(c)] = rm[c], var[size_t(c)] = rv[c];
@@ -119,26 +143,50 @@ BnTerms bn_terms(const BnLayer& bn, int64_t n, Sum&& sum, Centred&& centred) {
     t.scale[size_t(c)] = float(rstd * w[c]);
     t.shift[size_t(c)] = float(b[c] - t.mean[size_t(c)] * rstd * w[c]);
   }
+  if (sharded) {
+    for (int64_t c = 0; c < C; ++c) t.offset.push_back(shard_mean[size_t(c)] - t.mean[size_t(c)]);
+    t.mean = std::move(shard_mean);
+  }
   return t;
 }
 
 // The BN backward's per-channel coefficients, dy = k (g − mg − x̂ mgx) with k = γ rstd, mg = Σg/n
 // and mgx = Σ(g x̂)/n in training (0 in eval), from sums = [Σ g | Σ g x̂] (C each); also
 // accumulates dγ += Σ g x̂ and dβ += Σ g (either may be null).
+//
+// Sharded (t.offset set by bn_terms): the op passes its shard's sums with x̂ centred on t.mean, the
+// shard's mean ȳ = μ + δ (δ = t.offset). Σ g x̂ about μ is then Σ g (y − ȳ) rstd + δ rstd Σ g; dγ and
+// dβ take the shard's part (the gradient sum across ranks adds the rest), mg and mgx the whole
+// batch's sums (added across ranks in rank order) over the whole batch's n. The op forms dy about
+// ȳ, not μ: k (g − mg − (y − μ) rstd mgx) = k (g − mg' − (y − ȳ) rstd mgx) with mg' = mg + δ rstd mgx,
+// so mg' is returned as mg and every op (and the head's closed form, which centres its input on the
+// shard's own mean) gets the whole batch's gradient without knowing of the shards.
 struct BnGrad {
   std::vector<double> k, mg, mgx;
 };
 
-inline BnGrad bn_grad(const BnTerms& t, const std::vector<double>& sums, const float* gamma, float* ggamma,
+inline BnGrad bn_grad(const BnTerms& t, const std::vector<double>& op_sums, const float* gamma, float* ggamma,
                       float* gbeta) {
   const size_t C = t.mean.size();
+  const bool sharded = t.training && !t.offset.empty();
+  std::vector<double> shard_sums;
+  if (sharded) {
+    shard_sums = op_sums;
+    for (size_t c = 0; c < C; ++c) shard_sums[C + c] += t.offset[c] * t.rstd[c] * shard_sums[c];
+  }
+  const std::vector<double>& local = sharded ? shard_sums : op_sums;
   BnGrad d{std::vector<double>(C), std::vector<double>(C), std::vector<double>(C)};
   for (size_t c = 0; c < C; ++c) {
-    if (gbeta) gbeta[c] += float(sums[c]);
-    if (ggamma) ggamma[c] += float(sums[C + c]);
+    if (gbeta) gbeta[c] += float(local[c]);
+    if (ggamma) ggamma[c] += float(local[C + c]);
+  }
+  if (sharded) batch_comm().sum(shard_sums.data(), int64_t(2 * C));  // the whole batch's
+  const std::vector<double>& sums = local;
+  for (size_t c = 0; c < C; ++c) {
     d.k[c] = double(gamma[c]) * t.rstd[c];
     d.mg[c] = t.training ? sums[c] / t.n : 0.0;
     d.mgx[c] = t.training ? sums[C + c] / t.n : 0.0;
+    if (sharded) d.mg[c] += t.offset[c] * t.rstd[c] * d.mgx[c];
   }
   return d;
 }

@@ -4,6 +4,9 @@ add_subdirectory(render)
 add_subdirectory(prep)
 add_subdirectory(embedding)
 add_subdirectory(experiment)
+if(QLOSS_BUILD_MPI)
+  add_subdirectory(mpi)  # qloss-mpi, dynamically linked (tools/mpi/CMakeLists.txt)
+endif()
 
 # qloss_tools: the commands alone, each a thin layer over the libraries of the sub-folders.
 add_library(qloss_tools STATIC

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/io/folder_lock.h"
 #include "core/parallel.h"
+#include "nn/batch_comm.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
 #include "tools/train/sample.h"
@@ -63,7 +64,10 @@ static const char* kTrainHelp =
     "training (exit code 1) with a message naming the step and the term or parameter; no checkpoint\n"
     "of the poisoned model is written. A file that cannot be written (disk full, ...) stops training\n"
     "(exit code 1) naming it and the reason; the previous checkpoint stays whole for --resume. While\n"
-    "training runs RUN_DIR is locked (RUN_DIR/.lock): a second train on it refuses to start.\n";
+    "training runs RUN_DIR is locked (RUN_DIR/.lock): a second train on it refuses to start.\n\n"
+    "Under mpirun, qloss-mpi train shards every batch over the ranks (the README's \"Training on several\n"
+    "machines\"): --batch is the global batch and must be a multiple of the rank count; DIR and RUN_DIR\n"
+    "must be readable by every rank; rank 0 alone writes RUN_DIR and evaluates the test split.\n";
 
 // "A,B,C" -> {"A", "B", "C"}; an empty item is a usage error naming `flag`.
 std::vector<std::string> comma_list(const std::string& text, const char* flag) {
@@ -157,6 +161,7 @@ static int train_command(int argc, char** argv) {
     return 0;
   }
   bool resume = a.has("resume");
+  const bool writer = batch_comm().rank() == 0;
   TrainConfig c;
   std::optional<FolderLock> lock;  // the run folder's, held until training ends (core/io/folder_lock.h)
   // Every flag is read before anything is checked or touched, so a misspelt one is reported first.
@@ -181,7 +186,7 @@ static int train_command(int argc, char** argv) {
     }
     const fs::path cfg = fs::path(dir) / "config.json";
     if (!fs::exists(cfg)) throw Error(cfg.string() + ": no such file (is " + dir + " a run folder of qloss train?)");
-    lock.emplace(dir, false);
+    if (writer) lock.emplace(dir, false);
     c = load_config(cfg.string());
     c.out = dir;
     if (epochs >= 0) c.epochs = epochs;
@@ -194,9 +199,20 @@ static int train_command(int argc, char** argv) {
     a.finish();
     if (c.data.empty()) throw UsageError("--data DIR is required (a folder made by qloss prep)");
     check_dataset_readable(c.data);  // an unreadable --data fails here, before anything is written
-    lock.emplace(c.out, true);    // creates --out; a second writer, or a folder that cannot be written, stops here
-    if (fs::exists(fs::path(c.out) / "last.safetensors") || fs::exists(fs::path(c.out) / "metrics.csv"))
-      throw Error(c.out + " holds a run already: continue it with --resume " + c.out + ", or choose another --out");
+    if (writer) {  // under mpirun, rank 0 alone holds and writes RUN_DIR
+      lock.emplace(c.out, true);  // creates --out; a second writer, or a folder that cannot be written, stops here
+      if (fs::exists(fs::path(c.out) / "last.safetensors") || fs::exists(fs::path(c.out) / "metrics.csv"))
+        throw Error(c.out + " holds a run already: continue it with --resume " + c.out + ", or choose another --out");
+    }
+  }
+  // Under mpirun: every rank has decided whether it resumes before rank 0 writes anything (this
+  // sum is also the barrier), and they must agree.
+  if (batch_comm().size() > 1) {
+    double resuming = resume ? 1.0 : 0.0;
+    batch_comm().sum(&resuming, 1);
+    if (resuming != 0.0 && resuming != double(batch_comm().size()))
+      throw Error(c.out + ": the ranks disagree on whether there is a checkpoint to resume from (every rank must "
+                  "see the same RUN_DIR)");
   }
   c.threads = threads;
   c.stop_after_steps = stop_after_steps;

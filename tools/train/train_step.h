@@ -8,6 +8,7 @@
 #include "losses/combined.h"
 #include "nn/adam.h"
 #include "nn/autoencoder.h"
+#include "nn/batch_comm.h"
 
 namespace qloss {
 
@@ -33,8 +34,16 @@ enum class Update { InBackward, AfterBackward };
 // error messages ("epoch 3, batch 7"). Throws, naming the step and the loss term or the tensor, when
 // a loss value, a gradient, a parameter or a buffer is not finite (nn/finite.h). Returns the loss
 // values of the forward pass.
+//
+// Data-parallel (shard.global > 0, batch_comm() of R > 1 ranks: tools/mpi/): t is this rank's
+// shard of a global batch of shard.global shapes. Every reduction of the losses is a mean over the
+// batch, so the loss (and each returned term) is scaled by B / shard.global: the ranks' values and
+// gradients add up to the whole batch's. Each parameter's gradient, once complete, is summed across
+// ranks in rank order (batch_comm().sum) before Adam uses it, so every rank makes the same update.
+// The returned values are this rank's part; the caller adds them across ranks.
 LossValues train_step(AutoEncoder& model, Adam& opt, const LossTargets& t, Rng& uv, const LossWeights& weights,
                       Reduction reduction, const std::string& where, InjectNan inject = InjectNan::None,
-                      std::optional<Reduction> l1_reduction = std::nullopt, Update update = Update::InBackward);
+                      std::optional<Reduction> l1_reduction = std::nullopt, Update update = Update::InBackward,
+                      const BatchShard& shard = {});
 
 }  // namespace qloss

@@ -15,6 +15,7 @@
 #include "core/parallel.h"
 #include "core/io/file_bytes.h"
 #include "nn/adam.h"
+#include "nn/batch_comm.h"
 #include "nn/checkpoint.h"
 #include "nn/init.h"
 #include "nn/update_bn.h"
@@ -237,10 +238,47 @@ std::vector<std::pair<std::string, double>> initial_loss_terms(const TrainConfig
   return out;
 }
 
+// Data-parallel training (nn/batch_comm.h, R ranks): rank r trains on shapes [lo, hi) of each
+// global batch of m shapes, lo = r m / R, hi = (r + 1) m / R — equal shards of B / R (B % R == 0),
+// and of a shorter last batch as even as they can be. Every rank needs at least one shape.
+struct Shard {
+  int64_t lo, hi;
+};
+
+static Shard shard_of(int64_t m, int rank, int ranks) { return {rank * m / ranks, (rank + 1) * m / ranks}; }
+
+static void check_shards(const TrainConfig& c, const Data& d, int ranks) {
+  if (ranks == 1) return;
+  if (c.batch % ranks)
+    throw UsageError("--batch " + std::to_string(c.batch) + " is not a multiple of the " + std::to_string(ranks) +
+                     " ranks: each rank trains on an equal shard of every batch");
+  const int64_t shapes = int64_t(d.train.size()) * (c.augment ? 4 : 1), last = shapes % c.batch;
+  if (last > 1 && last < ranks)
+    throw UsageError("the train split's last batch of an epoch has " + std::to_string(last) + " shapes, fewer than the " +
+                     std::to_string(ranks) + " ranks; choose another --batch or fewer ranks");
+}
+
+// The ranks' loss values added in rank order (each is its shard's part of the batch mean), and
+// whether any rank was asked to stop (Ctrl-C, --stop-after-steps): all stop at the same step.
+static bool combine_step(LossValues& v, bool stop) {
+  BatchComm& comm = batch_comm();
+  if (comm.size() == 1) return stop;
+  std::vector<double> all{double(v.total.item())};
+  for (const auto& term : v.terms) all.push_back(double(term.second));
+  all.push_back(stop ? 1.0 : 0.0);
+  comm.sum(all.data(), int64_t(all.size()));
+  v.total = Tensor::scalar(float(all[0]));
+  for (size_t i = 0; i < v.terms.size(); ++i) v.terms[i].second = float(all[i + 1]);
+  return all.back() > 0.0;
+}
+
 int run_training(const TrainConfig& c, bool resume) {
   set_num_threads(int(c.threads));
   const fs::path run(c.out);
   const Data d = load_data(c);
+  const int rank = batch_comm().rank(), ranks = batch_comm().size();
+  const bool writer = rank == 0;  // rank 0 alone writes files and progress; alone evaluates
+  check_shards(c, d, ranks);
   AutoEncoder model(c.model);
   init_model(model, c);
   Adam opt(model.named_parameters(), AdamOptions{c.lr, 0.9, 0.999, 1e-8, c.weight_decay});
@@ -255,18 +293,20 @@ int run_training(const TrainConfig& c, bool resume) {
     global_step = std::stoll(metadata(meta, "global_step"));
     best = std::strtod(metadata(meta, "best").c_str(), nullptr);
     train_sums = LossSums::decode(metadata(meta, "train_sums"));
-    std::fprintf(stderr, "resuming %s at epoch %lld, batch %lld\n", c.out.c_str(), (long long)epoch + 1,
-                 (long long)position + 1);
+    if (writer)
+      std::fprintf(stderr, "resuming %s at epoch %lld, batch %lld\n", c.out.c_str(), (long long)epoch + 1,
+                   (long long)position + 1);
   }
   // On --resume the settings are config.json's but for --epochs: when that changed, config.json is
   // written again, so it always names the epochs the run is trained to.
   const std::string config = config_to_json(c), config_path = (run / "config.json").string();
-  if (!resume || read_file_bytes(config_path) != config) write_file_atomically(config_path, config);
+  if (writer && (!resume || read_file_bytes(config_path) != config)) write_file_atomically(config_path, config);
   // Rows of epochs after the checkpoint's (written before a kill came) are dropped.
   std::string metrics = first_rows(run / "metrics.csv", epoch, csv_header(c.weights), true);
   std::string timing = first_rows(run / "timing.csv", epoch, "epoch,seconds,shapes_per_second\n", false);
   // A checkpoint records where training continues: epoch `at_epoch`, batch `at_position`.
   auto save = [&](const fs::path& path, int64_t at_epoch, int64_t at_position, int64_t at_step) {
+    if (!writer) return;
     save_checkpoint(path.string(), model, &opt,
                     {{"epoch", std::to_string(at_epoch)}, {"position", std::to_string(at_position)},
                      {"global_step", std::to_string(at_step)}, {"best", exact(best)},
@@ -274,8 +314,10 @@ int run_training(const TrainConfig& c, bool resume) {
   };
 
   if (!resume) save(run / "last.safetensors", 0, 0, 0);  // so that --resume works from the first step
-  write_file_atomically((run / "metrics.csv").string(), metrics);
-  write_file_atomically((run / "timing.csv").string(), timing);
+  if (writer) {
+    write_file_atomically((run / "metrics.csv").string(), metrics);
+    write_file_atomically((run / "timing.csv").string(), timing);
+  }
 
   const SigintGuard sigint;
   int64_t steps_here = 0;
@@ -290,34 +332,45 @@ int run_training(const TrainConfig& c, bool resume) {
       std::vector<MatrixX3d> V;
       std::vector<MeshBatchItem> items;
       const int64_t first = position * c.batch, end = std::min<int64_t>(int64_t(order.size()), first + c.batch);
-      for (int64_t k = first; k < end; ++k) {
+      const Shard mine = shard_of(end - first, rank, ranks);  // the whole batch with one rank
+      const BatchShard shard{mine.lo, ranks > 1 ? end - first : 0};
+      for (int64_t k = first + mine.lo; k < first + mine.hi; ++k) {
         Rng aug = Rng(uint64_t(c.seed), 3).split((uint64_t(epoch) << 32) | uint64_t(k));
         V.push_back(c.augment ? augment_vertices(d.train[size_t(order[size_t(k)].sample)].V, order[size_t(k)], aug)
                               : d.train[size_t(order[size_t(k)].sample)].V);
       }
-      for (int64_t k = first; k < end; ++k) {
+      for (int64_t k = first + mine.lo; k < first + mine.hi; ++k) {
         const size_t s = size_t(order[size_t(k)].sample);
-        items.push_back({&V[size_t(k - first)], &d.train[s].F, &d.train_topology[s]});
+        items.push_back({&V[size_t(k - first - mine.lo)], &d.train[s].F, &d.train_topology[s]});
       }
       const LossTargets t = make_targets(items, c.normals);
       Rng uv = Rng(uint64_t(c.seed), 4).split(uint64_t(global_step));
       const std::string where = "epoch " + std::to_string(epoch + 1) + ", batch " + std::to_string(position + 1);
       const bool inject = c.inject_nan_step == global_step + 1;
       last = train_step(model, opt, t, uv, c.weights, c.reduction, where, inject ? c.inject_nan : InjectNan::None,
-                        c.l1_reduction);
-      const float total = last.total.item();
-      train_sums.add(last, total, int64_t(items.size()));
-      bar.update(position + 1, loss_text(train_sums, last) + "  " +
-                                   std::to_string(int(double(first + int64_t(items.size())) / bar.elapsed())) + " shapes/s",
-                 std::max<int64_t>(1, batches / 4));
+                        c.l1_reduction, Update::InBackward, shard);
       ++steps_here;
-      if (g_interrupted || (c.stop_after_steps > 0 && steps_here >= c.stop_after_steps)) {
+      const bool stop = combine_step(last, g_interrupted || (c.stop_after_steps > 0 && steps_here >= c.stop_after_steps));
+      const float total = last.total.item();
+      train_sums.add(last, total, end - first);
+      if (writer)
+        bar.update(position + 1, loss_text(train_sums, last) + "  " +
+                                     std::to_string(int(double(end) / bar.elapsed())) + " shapes/s",
+                   std::max<int64_t>(1, batches / 4));
+      if (stop) {
         save(run / "last.safetensors", epoch, position + 1, global_step + 1);
-        std::fprintf(stderr, "\ninterrupted: saved %s; continue with: qloss train --resume %s\n",
-                     (run / "last.safetensors").c_str(), c.out.c_str());
+        if (writer)
+          std::fprintf(stderr, "\ninterrupted: saved %s; continue with: qloss train --resume %s\n",
+                       (run / "last.safetensors").c_str(), c.out.c_str());
         return 130;
       }
     }
+    if (!writer) {  // the other ranks go on to the next epoch and wait there for rank 0
+      position = 0;
+      train_sums = LossSums();
+      continue;
+    }
+    const LocalPass alone;  // rank 0 alone, on whole batches
     if (c.bn_stats == "recompute") recompute_bn(model, d, c);
     const LossSums test = evaluate(model, d, c);
     const size_t terms = train_sums.sum.size() - 1;
@@ -340,7 +393,7 @@ int run_training(const TrainConfig& c, bool resume) {
     save(run / "last.safetensors", epoch + 1, 0, global_step);
     if (c.on_epoch) c.on_epoch(epoch + 1, bar.elapsed());
   }
-  std::fprintf(stderr, "done: %s (metrics.csv, last.safetensors, best.safetensors)\n", c.out.c_str());
+  if (writer) std::fprintf(stderr, "done: %s (metrics.csv, last.safetensors, best.safetensors)\n", c.out.c_str());
   return 0;
 }
 

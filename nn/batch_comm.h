@@ -1,0 +1,57 @@
+// batch_comm.h: how the processes that share one global batch combine their partial sums —
+// data-parallel training (`qloss-mpi train`, tools/mpi/). Each of R ranks runs forward and
+// backward on its shard of every global batch; BatchNorm's statistics and backward sums
+// (nn/bn_kernels.h), the step's loss values and the parameter gradients (tools/train/) are sums
+// over the whole batch, so the ranks add their per-shard partials here.
+//
+// One process-wide communicator, batch_comm(). By default it is the single-process one: rank 0 of
+// 1, and sum() leaves the values as they are, so `qloss` (which has no MPI) runs exactly the code
+// it ran before. qloss-mpi installs its MPI communicator with set_batch_comm at start.
+//
+// sum() is deterministic: values[i] becomes the sum of every rank's values[i] added in rank order
+// 0, 1, ..., R − 1 (floats in double, rounded once), the same bits on every rank and in every run
+// — never an MPI_SUM, whose order of additions is unspecified. It is collective: every rank calls
+// it at the same point of the same computation with the same n, which holds because every rank
+// runs the same model on shards of the same batch.
+#pragma once
+#include <cstdint>
+
+namespace qloss {
+
+class BatchComm {
+ public:
+  virtual ~BatchComm() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  // values[0, n) <- Σ over ranks in rank order (see above). Collective.
+  virtual void sum(double* values, int64_t n) = 0;
+  virtual void sum(float* values, int64_t n) = 0;
+};
+
+// The installed communicator, or the single-process one.
+BatchComm& batch_comm();
+// Installs `comm` (not owned; it must outlive its use), or with nullptr the single-process one.
+void set_batch_comm(BatchComm* comm);
+
+// While alive, batch_comm() is the single-process one: for a pass that one rank runs alone on a
+// whole batch (rank 0's test evaluation and BatchNorm recompute: tools/train/trainer.cpp).
+class LocalPass {
+ public:
+  LocalPass();
+  ~LocalPass();
+  LocalPass(const LocalPass&) = delete;
+  LocalPass& operator=(const LocalPass&) = delete;
+
+ private:
+  BatchComm* saved_;
+};
+
+// Which part of a global batch a forward pass sees: its B shapes are shapes [first, first + B) of
+// a global batch of `global` shapes (0: the batch is whole). The model's per-shape random draws
+// (the encoder's point subsets, the decoder's uv: nn/autoencoder.h, nn/atlasnet.h) follow the
+// global index, so a shard draws for each of its shapes what a single process draws for it.
+struct BatchShard {
+  int64_t first = 0, global = 0;
+};
+
+}  // namespace qloss

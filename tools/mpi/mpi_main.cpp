@@ -1,0 +1,116 @@
+// mpi_main.cpp: `qloss-mpi`, the data-parallel build of `qloss train`, run under mpirun or srun:
+//   mpirun -n R qloss-mpi train --data DIR --batch B ... --out RUN
+// Each rank installs the MPI communicator (mpi_comm.h) as nn/batch_comm.h's batch_comm() and runs
+// the ordinary train command, which then shards every batch over the ranks (tools/train/trainer.cpp).
+//
+// Exit codes as qloss's: 0 success, 1 failure, 2 usage error, 130 interrupted (a checkpoint was
+// written). A rank that fails prints its message (rank 0 as qloss does; the others with their rank;
+// usage errors, the same on every rank, by rank 0 alone) and ends the whole job with
+// MPI_Abort(code): the other ranks may be waiting in a sum that would never complete. A rank that
+// dies (killed, crashed) is mpirun's to report: it ends the job with a non-zero status and names
+// the rank; --resume continues from the last checkpoint.
+#include <malloc.h>
+#include <mpi.h>
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include "core/error.h"
+#include "tools/cli.h"
+#include "tools/commands.h"
+#include "tools/mpi/mpi_comm.h"
+
+namespace {
+
+using qloss::Command;
+
+const Command* const kCommands[] = {&qloss::kTrainCommand};
+
+const char* kUsage = "usage: mpirun -n R qloss-mpi [--help] [--version] train [<args>]";
+
+void print_help() {
+  std::printf(
+      "qloss-mpi — data-parallel training of qloss over MPI (Open MPI's mpirun, or Slurm's srun).\n\n%s\n\n"
+      "  mpirun -n R qloss-mpi train --data DIR --batch B [qloss train's flags] --out RUN_DIR\n"
+      "  mpirun -n R qloss-mpi train --resume RUN_DIR      (any R, also 1, or qloss train --resume)\n\n"
+      "Each of the R ranks trains on its shard of every global batch of --batch B shapes (B a multiple\n"
+      "of R), in the order and with the random draws of the single-process run; BatchNorm's statistics,\n"
+      "the loss and the gradients are summed over the ranks in rank order, so every rank makes the same\n"
+      "Adam update and runs are identical to themselves bit for bit. Against the single-process run\n"
+      "they differ by rounding only (sums split differently over the shards; README, \"Training on\n"
+      "several machines\"). Rank 0 writes RUN_DIR (checkpoints, metrics.csv, the progress line) and\n"
+      "evaluates the test split alone; DIR and RUN_DIR must be readable by every rank. Give each\n"
+      "rank --threads T (e.g. cores per rank).\n\n"
+      "Options:\n"
+      "  -h, --help      show this help and exit\n"
+      "  --version       print the version and exit\n\n"
+      "Commands:\n",
+      kUsage);
+  for (const Command* c : kCommands) std::printf("  %-14s  %s\n", c->name, c->summary);
+  std::printf("\nExit codes: 0 success, 1 failure, 2 usage error, 130 interrupted; a failing or dying rank ends\n"
+              "the job (non-zero) with its message.\n");
+}
+
+// The command's exit code; messages printed as qloss does (rank 0) or with the rank (others).
+int run(int argc, char** argv, int rank) {
+  const std::string who = rank == 0 ? "qloss-mpi" : "qloss-mpi (rank " + std::to_string(rank) + ")";
+  auto usage_error = [&](const std::string& message, const char* usage) {
+    if (rank == 0) std::fprintf(stderr, "qloss-mpi: %s\n%s\n", message.c_str(), usage);
+    return 2;
+  };
+  if (argc < 2) return usage_error("no command given (try 'qloss-mpi --help')", kUsage);
+  const std::string cmd = argv[1];
+  if (cmd == "-h" || cmd == "--help" || cmd == "help" || cmd == "--version" || cmd == "version") {
+    if (argc > 2) return usage_error("'" + cmd + "' takes no arguments", kUsage);
+    if (rank != 0) return 0;
+    if (cmd.find("version") != std::string::npos)
+      std::printf("qloss-mpi %s\n", QLOSS_VERSION);
+    else
+      print_help();
+    return 0;
+  }
+  for (const Command* c : kCommands) {
+    if (cmd != c->name) continue;
+    try {
+      return c->run(argc, argv);
+    } catch (const qloss::UsageError& e) {
+      return usage_error(std::string(c->name) + ": " + e.what(), c->usage);
+    } catch (const std::exception& e) {  // qloss::Error, or e.g. a std::filesystem error
+      std::fprintf(stderr, "%s %s: %s\n", who.c_str(), c->name, e.what());
+      return 1;
+    }
+  }
+  if (!cmd.empty() && cmd[0] == '-') return usage_error("unknown option '" + cmd + "'", kUsage);
+  return usage_error("unknown command '" + cmd + "' (qloss-mpi runs: train)", kUsage);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mallopt(M_MMAP_MAX, 0);  // as qloss's main.cpp: keep freed memory for the next step
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);  // MPI from the main thread only
+  int code = 0;
+  {
+    qloss::MpiBatchComm comm(MPI_COMM_WORLD);
+    qloss::set_batch_comm(&comm);
+    if (comm.rank() != 0 && !std::freopen("/dev/null", "w", stdout)) return 1;  // one --help, not R
+    code = run(argc, argv, comm.rank());
+    qloss::set_batch_comm(nullptr);
+  }
+  std::fflush(stdout);
+  std::fflush(stderr);
+  if (code != 0 && code != 130) {  // end the job: the other ranks may be waiting in a sum
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    // Rank 0 first: a usage error comes on every rank at once, and simultaneous aborts garble
+    // mpirun's report; a failure on one rank alone still ends the job a moment later.
+    if (rank != 0) std::this_thread::sleep_for(std::chrono::seconds(1));
+    MPI_Abort(MPI_COMM_WORLD, code);
+  }
+  MPI_Finalize();
+  return code;
+}
