@@ -86,8 +86,9 @@ static Tensor batch_norm_op(const Tensor& x, const Tensor& weight, const Tensor&
   const int64_t B = x.size(0), C = x.size(1), L = x.numel() / std::max<int64_t>(1, B * C), n = B * L;
   QLOSS_CHECK(weight.numel() == C && bias.numel() == C && bn.channels == C, "batch_norm: input of shape ",
               x.shape().str(), " has ", C, " channels but the layer has ", weight.numel());
-  QLOSS_CHECK(!bn.training || n > 1, "batch_norm: training needs more than one value per channel, input shape ",
-              x.shape().str());
+  // Sharded over ranks (nn/batch_comm.h), one value here may be one of many: bn_terms checks the whole batch's.
+  QLOSS_CHECK(!bn.training || n > 1 || batch_comm().size() > 1,
+              "batch_norm: training needs more than one value per channel, input shape ", x.shape().str());
   Tensor y = empty_like_shape(x.shape());
   BatchNormSaved saved{x, weight, batch_norm_forward(x.data(), B, C, L, bn, y.data()), B, C, L};
   record(y, Op::batch_norm, {x, weight, bias}, [s = std::move(saved), bias](TensorImpl& out) {

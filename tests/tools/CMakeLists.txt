@@ -181,3 +181,17 @@ qloss_usage_test(interpolate "r a.obj b.obj" "--out DIR is required")
 qloss_usage_test(interpolate "r a.obj b.obj --out d --steps 1" "--steps must be in [2, 1000], got 1")
 qloss_usage_test(render "--embedding e.safetensors" "--out PNG is required")
 qloss_usage_test(render "--embedding e.safetensors --mesh m.obj --out x.png" "or --embedding FILE")
+
+# qloss-mpi (issue #17): data-parallel training under mpirun, on loopback (tests/tools/test_mpi.cpp).
+if(TARGET qloss-mpi)
+  qloss_add_test(test_mpi LIBS qloss_tools SOURCES test_mpi.cpp)
+  target_compile_definitions(test_mpi PRIVATE QLOSS_BINARY="$<TARGET_FILE:qloss>"
+                             QLOSS_MPI_BINARY="$<TARGET_FILE:qloss-mpi>" QLOSS_MPIRUN="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_mpi qloss qloss-mpi)
+  add_test(NAME "qloss-mpi: --help exits 0" COMMAND qloss-mpi --help)
+  set_tests_properties("qloss-mpi: --help exits 0" PROPERTIES PASS_REGULAR_EXPRESSION "mpirun -n R qloss-mpi train")
+else()
+  add_test(NAME "qloss-mpi: skipped: qloss-mpi not built"
+           COMMAND sh -c "echo 'skipped: qloss-mpi not built (QLOSS_MPI=OFF, the sanitizer build, or no MPI: apt-get install libopenmpi-dev openmpi-bin)'; exit 77")
+  set_tests_properties("qloss-mpi: skipped: qloss-mpi not built" PROPERTIES SKIP_RETURN_CODE 77)
+endif()
