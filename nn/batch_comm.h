@@ -18,6 +18,13 @@
 
 namespace qloss {
 
+// What a communicator has done so far (qloss-mpi bench): sum() calls, values summed, bytes this
+// rank sent, seconds spent inside sum().
+struct BatchTraffic {
+  int64_t calls = 0, values = 0, bytes_sent = 0;
+  double seconds = 0.0;
+};
+
 class BatchComm {
  public:
   virtual ~BatchComm() = default;
@@ -26,6 +33,7 @@ class BatchComm {
   // values[0, n) <- Σ over ranks in rank order (see above). Collective.
   virtual void sum(double* values, int64_t n) = 0;
   virtual void sum(float* values, int64_t n) = 0;
+  virtual BatchTraffic traffic() const { return {}; }
 };
 
 // The installed communicator, or the single-process one.

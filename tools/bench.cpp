@@ -11,6 +11,10 @@
 // times the Chamfer distance forward + backward on random points in the unit cube (as
 // tools/scripts/baseline/bench_chamfer.py does for PyTorch's dense version) and reports the median over
 // --reps runs after one warm-up, and the peak resident memory added by one run.
+//
+//   mpirun -n R qloss-mpi bench [the same flags]
+// the training step data-parallel (tools/mpi/): each rank steps on its B / R shapes of the batch, and
+// the report adds, per step, the time rank 0 spent in communication and the bytes it sent.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -25,6 +29,7 @@
 #include "core/profile.h"
 #include "core/rng.h"
 #include "losses/chamfer.h"
+#include "nn/batch_comm.h"
 #include "nn/init.h"
 #include "tools/bench_step.h"
 #include "tools/cli.h"
@@ -88,7 +93,11 @@ static const char* kBenchHelp =
     "for forward + backward, k-NN forward only; 172.3 GFLOP for the paper model at B = 4, N = 2500, as\n"
     "the baseline README) and the count qloss executes (formulas in tools/bench_step.h), as GFLOP/s,\n"
     "against the sgemm speed of a 2048^3 product through core's matmul at T threads (median of 3).\n"
-    "Peak RSS: the process's high-water mark after the steps (bench_step.py reports ru_maxrss).\n\n"
+    "Peak RSS: the process's high-water mark after the steps (bench_step.py reports ru_maxrss).\n"
+    "Under mpirun (mpirun -n R qloss-mpi bench ...): each of the R ranks steps on its B / R shapes (B a\n"
+    "multiple of R), and rank 0 reports also the seconds per step inside the rank-order sums\n"
+    "(BatchNorm's statistics, the loss, the gradients: tools/mpi/mpi_comm.h), their count and the\n"
+    "bytes it sent per step; the stage \"communication\" is the gradients' part.\n\n"
     "Compare with PyTorch on the same machine, nothing else running, back to back, same T:\n"
     "  qloss bench --preset paper --batch 4 --threads 1\n"
     "  (cd tools/scripts/baseline && ./run_baseline.sh 1 bench_step.py --batch 4 --json torch_1.json)\n"
@@ -157,7 +166,27 @@ struct StepOptions {
 struct StepTiming {
   double seconds = 0.0;
   std::vector<std::pair<std::string, double>> stages;  // as profile_read() gives them
+  BatchTraffic traffic;                                // this step's sums across ranks (mpirun)
 };
+
+// Shapes [lo, hi) of a batch: this rank's shard under mpirun.
+static LossTargets shard_targets(const LossTargets& t, int64_t lo, int64_t hi) {
+  auto rows = [&](const Tensor& x) {  // an input no loss here uses may be left undefined
+    if (!x.defined()) return Tensor();
+    const int64_t per = x.numel() / x.size(0);
+    std::vector<float> v(x.data() + lo * per, x.data() + hi * per);
+    return Tensor::from({hi - lo, x.size(1), x.size(2)}, std::move(v));
+  };
+  LossTargets s{rows(t.points), rows(t.quadrics), rows(t.normals), {}};
+  if (!t.meshes.empty()) s.meshes.assign(t.meshes.begin() + lo, t.meshes.begin() + hi);
+  return s;
+}
+
+static BatchTraffic traffic_since(const BatchTraffic& before) {
+  const BatchTraffic now = batch_comm().traffic();
+  return {now.calls - before.calls, now.values - before.values, now.bytes_sent - before.bytes_sent,
+          now.seconds - before.seconds};
+}
 
 // The stages of one step in kStages order (stages the table does not know follow), with "other"
 // the step time no stage covers.
@@ -219,12 +248,26 @@ static void write_step_json(const StepOptions& o, const BenchInput& in, const st
   j.set("gflops_executed", Json::number(flops.executed / med * 1e-9));
   j.set("sgemm_gflops", Json::number(sgemm));
   j.set("peak_rss_mb", Json::number(rss_mb));
+  if (batch_comm().size() > 1) {
+    j.set("ranks", Json::integer(batch_comm().size()));
+    j.set("median_step_comm_s", Json::number(mid.traffic.seconds));
+    j.set("median_step_comm_sums", Json::integer(mid.traffic.calls));
+    j.set("median_step_bytes_sent", Json::integer(mid.traffic.bytes_sent));
+  }
   write_file_atomically(o.json, to_json(j, 1) + "\n");
 }
 
 static int step_mode(const StepOptions& o) {
   set_num_threads(int(o.threads));
   const BenchInput in = bench_input(o.mesh, o.B, o.N, 0);
+  const int rank = batch_comm().rank(), ranks = batch_comm().size();
+  if (o.B % ranks)
+    throw UsageError("--batch " + std::to_string(o.B) + " is not a multiple of the " + std::to_string(ranks) + " ranks");
+  const int64_t lo = rank * o.B / ranks, hi = (rank + 1) * o.B / ranks;
+  const BatchShard shard{lo, ranks > 1 ? o.B : 0};
+  const std::array<LossTargets, 2> mine =
+      ranks > 1 ? std::array<LossTargets, 2>{shard_targets(in.batches[0], lo, hi), shard_targets(in.batches[1], lo, hi)}
+                : in.batches;
   AutoEncoder model(o.model);
   Rng init_rng(0, 1);
   init_parameters(model, InitScheme::Paper, init_rng);
@@ -233,6 +276,7 @@ static int step_mode(const StepOptions& o) {
   const LossWeights weights{1.0, 1.0};
   std::printf("qloss bench: training step, %s model (%lld parameters), batch %lld, threads %lld\n",
               o.model.preset.c_str(), (long long)model.parameter_count(), (long long)o.B, (long long)o.threads);
+  if (ranks > 1) std::printf("ranks:  %d under MPI, %lld shapes each\n", ranks, (long long)(hi - lo));
   std::printf("input:  %s\n        %lld copies, %s; %lld output points (%lld patches x %lld)\n", in.source.c_str(),
               (long long)o.B, in.points.c_str(), (long long)o.model.points, (long long)o.model.patches,
               (long long)(o.model.points / o.model.patches));
@@ -246,9 +290,16 @@ static int step_mode(const StepOptions& o) {
     Rng uv = Rng(0, 4).split(uint64_t(i));
     const std::string where = "bench step " + std::to_string(i + 1);
     profile_reset();
+    const BatchTraffic before = batch_comm().traffic();
     const auto t0 = std::chrono::steady_clock::now();
-    const LossValues v = train_step(model, opt, in.batches[size_t(i % 2)], uv, weights, Reduction::PaperSum, where);
-    StepTiming s{seconds_since(t0), profile_read()};
+    LossValues v = train_step(model, opt, mine[size_t(i % 2)], uv, weights, Reduction::PaperSum, where, InjectNan::None,
+                              std::nullopt, Update::InBackward, shard);
+    StepTiming s{seconds_since(t0), profile_read(), traffic_since(before)};
+    for (auto& [name, value] : v.terms) {  // the batch's loss, from the ranks' parts (after the timing)
+      double whole = value;
+      batch_comm().sum(&whole, 1);
+      value = float(whole);
+    }
     std::printf("%-7s %3lld  %8.3f s  ", i < o.warmup ? "warm-up" : "step", (long long)(i + 1), s.seconds);
     for (const auto& [name, value] : v.terms) std::printf(" %s %.5g", name.c_str(), value);
     std::printf("\n");
@@ -280,7 +331,12 @@ static int step_mode(const StepOptions& o) {
               flops.executed / med * 1e-9, flops.naive / med * 1e-9, 100.0 * flops.executed / med * 1e-9 / sgemm, sgemm,
               (long long)o.threads);
   std::printf("memory   peak RSS %.0f MB (the process's high-water mark over the steps)\n", rss_mb);
-  if (!o.json.empty()) write_step_json(o, in, steps, mid, med, flops, sgemm, rss_mb, model.parameter_count());
+  if (ranks > 1)
+    std::printf("comm     %.3f s of the median step in %lld rank-order sums (%.1f %%), %.2f MB sent by rank 0 "
+                "(%lld values summed)\n",
+                mid.traffic.seconds, (long long)mid.traffic.calls, 100.0 * mid.traffic.seconds / mid.seconds,
+                double(mid.traffic.bytes_sent) / 1e6, (long long)mid.traffic.values);
+  if (!o.json.empty() && rank == 0) write_step_json(o, in, steps, mid, med, flops, sgemm, rss_mb, model.parameter_count());
   return 0;
 }
 

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # tools/install_deps.sh: install the Debian packages qloss needs that are missing (as root, or
 # through sudo). Sourced by test.sh and demo.sh; does nothing when everything is there.
+# `qloss_install_deps mpi`, or QLOSS_MPI=1 in the environment: also Open MPI, for qloss-mpi.
 qloss_install_deps() {
   local packages=(cmake make g++ libeigen3-dev doctest-dev libtinyobjloader-dev file)
+  if [ "${1:-}" = mpi ] || [ "${QLOSS_MPI:-0}" = 1 ]; then packages+=(libopenmpi-dev openmpi-bin); fi
   local missing=() p
   for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

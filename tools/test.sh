@@ -6,6 +6,8 @@
 #   QLOSS_SANITIZE=1      the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer
 #                         (-DQLOSS_SANITIZE=ON, -O2 -g): any memory error, leak or undefined
 #                         behaviour fails the test that hit it. .ci/run runs both.
+#   QLOSS_MPI=1           also install Open MPI and build and test qloss-mpi (-DQLOSS_MPI=ON; the
+#                         release build only: the sanitizer build leaves it out). .ci/run sets it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/install_deps.sh
@@ -24,7 +26,9 @@ if [ "${QLOSS_SANITIZE:-0}" = 1 ]; then
   exclude="a short recorded run is reproduced"
 else
   build=${QLOSS_BUILD_DIR:-build}
-  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
+  mpi=()
+  [ "${QLOSS_MPI:-0}" = 1 ] && mpi=(-DQLOSS_MPI=ON)
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release "${mpi[@]}"
   exclude="^$"
 fi
 cmake --build "$build" -j "$jobs"

@@ -190,6 +190,10 @@ if(TARGET qloss-mpi)
   add_dependencies(test_mpi qloss qloss-mpi)
   add_test(NAME "qloss-mpi: --help exits 0" COMMAND qloss-mpi --help)
   set_tests_properties("qloss-mpi: --help exits 0" PROPERTIES PASS_REGULAR_EXPRESSION "mpirun -n R qloss-mpi train")
+  set(mpi_test "qloss-mpi: bench on 2 ranks reports communication time and bytes")
+  add_test(NAME "${mpi_test}"
+           COMMAND sh -c "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ${MPIEXEC_EXECUTABLE} --oversubscribe -n 2 $<TARGET_FILE:qloss-mpi> bench --preset lite --batch 2 --points 256 --steps 1 --warmup 0 --threads 1 --mesh part")
+  set_tests_properties("${mpi_test}" PROPERTIES PASS_REGULAR_EXPRESSION "comm +[0-9.]+ s of the median step in [0-9]+ rank-order sums")
 else()
   add_test(NAME "qloss-mpi: skipped: qloss-mpi not built"
            COMMAND sh -c "echo 'skipped: qloss-mpi not built (QLOSS_MPI=OFF, the sanitizer build, or no MPI: apt-get install libopenmpi-dev openmpi-bin)'; exit 77")

@@ -135,6 +135,10 @@ TEST_CASE("mpi: 2 and 4 ranks are each bit-identical to themselves") {
     CHECK(bytes_of(a + "/last.safetensors") == bytes_of(b + "/last.safetensors"));
     CHECK(bytes_of(a + "/best.safetensors") == bytes_of(b + "/best.safetensors"));
   }
+  const Ran eval = run_qloss("eval " + base + "/a2 --threads 1");  // an ordinary run folder
+  INFO(eval.output);
+  CHECK(eval.code == 0);
+  CHECK(fs::exists(base + "/a2/eval_test/eval.csv"));
 }
 
 // Byte identity with one process is issue #17's phase 2: the sums inside the ops and the GEMM must

@@ -8,7 +8,8 @@
 // MPI library and network. It sends 2 (R − 1) / R of the buffer per rank, as a ring allreduce does
 // (bandwidth-optimal), in two collectives rather than 2 (R − 1) ring steps.
 //
-// Counts what it does (calls, bytes sent by this rank, seconds inside MPI) for qloss-mpi's report.
+// Counts what it does (traffic(): calls, values, bytes this rank sent, seconds inside MPI) for
+// `qloss-mpi bench`.
 #pragma once
 #include <mpi.h>
 
@@ -19,11 +20,6 @@
 
 namespace qloss {
 
-struct MpiTraffic {
-  int64_t calls = 0, values = 0, bytes_sent = 0;  // sum() calls, values summed, bytes this rank sent
-  double seconds = 0.0;                            // wall time inside sum()
-};
-
 class MpiBatchComm final : public BatchComm {
  public:
   explicit MpiBatchComm(MPI_Comm comm);
@@ -31,7 +27,7 @@ class MpiBatchComm final : public BatchComm {
   int size() const override { return size_; }
   void sum(double* values, int64_t n) override;
   void sum(float* values, int64_t n) override;
-  const MpiTraffic& traffic() const { return traffic_; }
+  BatchTraffic traffic() const override { return traffic_; }
 
  private:
   template <class T>
@@ -40,7 +36,7 @@ class MpiBatchComm final : public BatchComm {
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
   std::vector<int> counts_, displs_, recv_counts_, recv_displs_;
-  MpiTraffic traffic_;
+  BatchTraffic traffic_;
 };
 
 }  // namespace qloss

@@ -1,7 +1,10 @@
-// mpi_main.cpp: `qloss-mpi`, the data-parallel build of `qloss train`, run under mpirun or srun:
+// mpi_main.cpp: `qloss-mpi`, the data-parallel build of `qloss train` (and `qloss bench`), run under
+// mpirun or srun:
 //   mpirun -n R qloss-mpi train --data DIR --batch B ... --out RUN
+//   mpirun -n R qloss-mpi bench --preset lite --batch B ...
 // Each rank installs the MPI communicator (mpi_comm.h) as nn/batch_comm.h's batch_comm() and runs
-// the ordinary train command, which then shards every batch over the ranks (tools/train/trainer.cpp).
+// the ordinary command, which then shards every batch over the ranks (tools/train/trainer.cpp,
+// tools/bench.cpp).
 //
 // Exit codes as qloss's: 0 success, 1 failure, 2 usage error, 130 interrupted (a checkpoint was
 // written). A rank that fails prints its message (rank 0 as qloss does; the others with their rank;
@@ -26,15 +29,16 @@ namespace {
 
 using qloss::Command;
 
-const Command* const kCommands[] = {&qloss::kTrainCommand};
+const Command* const kCommands[] = {&qloss::kTrainCommand, &qloss::kBenchCommand};
 
-const char* kUsage = "usage: mpirun -n R qloss-mpi [--help] [--version] train [<args>]";
+const char* kUsage = "usage: mpirun -n R qloss-mpi [--help] [--version] train|bench [<args>]";
 
 void print_help() {
   std::printf(
       "qloss-mpi — data-parallel training of qloss over MPI (Open MPI's mpirun, or Slurm's srun).\n\n%s\n\n"
       "  mpirun -n R qloss-mpi train --data DIR --batch B [qloss train's flags] --out RUN_DIR\n"
-      "  mpirun -n R qloss-mpi train --resume RUN_DIR      (any R, also 1, or qloss train --resume)\n\n"
+      "  mpirun -n R qloss-mpi train --resume RUN_DIR      (any R, also 1, or qloss train --resume)\n"
+      "  mpirun -n R qloss-mpi bench --preset lite --batch B --threads T   (adds communication time, bytes)\n\n"
       "Each of the R ranks trains on its shard of every global batch of --batch B shapes (B a multiple\n"
       "of R), in the order and with the random draws of the single-process run; BatchNorm's statistics,\n"
       "the loss and the gradients are summed over the ranks in rank order, so every rank makes the same\n"
@@ -83,7 +87,7 @@ int run(int argc, char** argv, int rank) {
     }
   }
   if (!cmd.empty() && cmd[0] == '-') return usage_error("unknown option '" + cmd + "'", kUsage);
-  return usage_error("unknown command '" + cmd + "' (qloss-mpi runs: train)", kUsage);
+  return usage_error("unknown command '" + cmd + "' (qloss-mpi runs: train, bench)", kUsage);
 }
 
 }  // namespace
