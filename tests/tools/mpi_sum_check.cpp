@@ -1,0 +1,64 @@
+// mpi_sum_check.cpp: tools/mpi/mpi_comm.h's sum() under mpirun (tests/tools/CMakeLists.txt runs it
+// on 2, 3 and 4 ranks). Every rank must get, bit for bit, the rank-order sum x_0 + x_1 + ... +
+// x_{R-1} of every value (floats added in double, rounded once), for values whose sum depends on
+// the order of the additions (magnitudes 2^-30 to 2^30 of both signs, and 1e16 + 1 − 1e16 + 1), and
+// for counts below, at and above R (some ranks own empty slices). Exit 0, or 1 naming the first
+// wrong value. Not a doctest suite: every rank is one process of the same program.
+#include <mpi.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include "core/rng.h"
+#include "tools/mpi/mpi_comm.h"
+
+namespace {
+
+// Rank q's i-th value.
+double value(int q, int64_t i) {
+  if (i % 5 == 0) return q % 2 ? 1.0 : (q % 4 ? -1e16 : 1e16);  // 1e16 + 1 − 1e16 + 1 ...: order matters
+  qloss::Rng rng(uint64_t(q) * 1000003u + uint64_t(i), 5);
+  const double mantissa = rng.uniform_double() * (rng.below(2) ? 1.0 : -1.0);
+  return std::ldexp(mantissa, int(rng.below(61)) - 30);
+}
+
+template <class T>
+bool check(qloss::BatchComm& comm, int64_t n, const char* type) {
+  const int R = comm.size();
+  std::vector<T> v(static_cast<size_t>(n)), expected(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    v[size_t(i)] = T(value(comm.rank(), i));
+    double acc = double(T(value(0, i)));
+    for (int q = 1; q < R; ++q) acc += double(T(value(q, i)));
+    expected[size_t(i)] = T(acc);
+  }
+  comm.sum(v.data(), n);
+  for (int64_t i = 0; i < n; ++i)
+    if (std::memcmp(&v[size_t(i)], &expected[size_t(i)], sizeof(T)) != 0) {
+      std::fprintf(stderr, "rank %d of %d: %s sum of %lld values: value %lld is %.17g, the rank-order sum is %.17g\n",
+                   comm.rank(), R, type, (long long)n, (long long)i, double(v[size_t(i)]),
+                   double(expected[size_t(i)]));
+      return false;
+    }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  bool ok = true;
+  {
+    qloss::MpiBatchComm comm(MPI_COMM_WORLD);
+    for (int64_t n : {int64_t(0), int64_t(1), int64_t(comm.size() - 1), int64_t(comm.size()), int64_t(7),
+                      int64_t(1000), int64_t(100003)}) {
+      ok = check<double>(comm, n, "double") && ok;
+      ok = check<float>(comm, n, "float") && ok;
+    }
+    if (ok && comm.rank() == 0) std::printf("the rank-order sum on all %d ranks\n", comm.size());
+  }
+  MPI_Finalize();
+  return ok ? 0 : 1;
+}
