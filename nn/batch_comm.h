@@ -34,6 +34,22 @@ class BatchComm {
   virtual void sum(double* values, int64_t n) = 0;
   virtual void sum(float* values, int64_t n) = 0;
   virtual BatchTraffic traffic() const { return {}; }
+
+  // The same sums, overlapped with computation (the gradients, during the backward sweep):
+  // start_sum hands values[0, n) over — it must stay alive and untouched until the sum is done —
+  // and returns at once; sums_done() lets the started sums advance and returns how many have been
+  // done since the start, in the order started; wait_sums() finishes all. They use a channel of
+  // their own, so sum() may be called between them; every rank starts them in the same order.
+  // By default (one process; or a communicator without them) start_sum sums at once.
+  virtual void start_sum(float* values, int64_t n) {
+    sum(values, n);
+    ++sums_done_;
+  }
+  virtual int64_t sums_done() { return sums_done_; }
+  virtual void wait_sums() {}
+
+ private:
+  int64_t sums_done_ = 0;
 };
 
 // The installed communicator, or the single-process one.

@@ -124,12 +124,17 @@ double max_loss_difference(const std::string& a_path, const std::string& b_path,
   return most;
 }
 
-TEST_CASE("mpi: 2 and 4 ranks are each bit-identical to themselves") {
+// The second run sums the gradients in buckets of 64 values instead of 1 Mi (train_step.cpp's
+// testing knob): dozens of sums in flight during each backward sweep instead of one at its end,
+// which must not change a bit.
+TEST_CASE("mpi: 2 and 4 ranks are each bit-identical to themselves, whatever the gradient buckets") {
   const std::string data = jittered_dataset("mpi_self"), base = temp_dir("mpi_self");
   for (int ranks : {2, 4}) {
     const std::string a = base + "/a" + std::to_string(ranks), b = base + "/b" + std::to_string(ranks);
     train_mpi(ranks, mpi_flags(data, a, 2));
-    train_mpi(ranks, mpi_flags(data, b, 2));
+    const Ran small = run_mpi(ranks, mpi_flags(data, b, 2), "QLOSS_TEST_BUCKET_VALUES=64");
+    INFO(small.output);
+    REQUIRE(small.code == 0);
     CAPTURE(ranks);
     CHECK(bytes_of(a + "/metrics.csv") == bytes_of(b + "/metrics.csv"));
     CHECK(bytes_of(a + "/last.safetensors") == bytes_of(b + "/last.safetensors"));

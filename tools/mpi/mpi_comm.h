@@ -8,12 +8,19 @@
 // MPI library and network. It sends 2 (R − 1) / R of the buffer per rank, as a ring allreduce does
 // (bandwidth-optimal), in two collectives rather than 2 (R − 1) ring steps.
 //
+// start_sum runs the same allreduce as MPI-3 nonblocking collectives on a duplicate of the
+// communicator: its MPI_Ialltoallv is started at once; its slice is added and its
+// MPI_Iallgatherv started when the next start_sum or wait_sums comes (so every rank starts the
+// collectives of that communicator in one order); sums_done() tests the gatherings (MPI_Test, which
+// also lets Open MPI progress them). Meanwhile sum() may run on the main communicator.
+//
 // Counts what it does (traffic(): calls, values, bytes this rank sent, seconds inside MPI) for
 // `qloss-mpi bench`.
 #pragma once
 #include <mpi.h>
 
 #include <cstdint>
+#include <deque>
 #include <vector>
 
 #include "nn/batch_comm.h"
@@ -28,12 +35,29 @@ class MpiBatchComm final : public BatchComm {
   void sum(double* values, int64_t n) override;
   void sum(float* values, int64_t n) override;
   BatchTraffic traffic() const override { return traffic_; }
+  void start_sum(float* values, int64_t n) override;
+  int64_t sums_done() override;
+  void wait_sums() override;
 
  private:
   template <class T>
   void reduce(T* values, int64_t n, MPI_Datatype type);
+  void slices(int64_t n, std::vector<int>& counts, std::vector<int>& displs) const;
 
-  MPI_Comm comm_;
+  // A started sum: its slices, the partials of this rank's slice, and the request in flight.
+  struct Started {
+    float* values;
+    int64_t n;
+    std::vector<int> counts, displs, recv_counts, recv_displs;
+    std::vector<float> partial;
+    MPI_Request request = MPI_REQUEST_NULL;
+    bool gathering = false;  // false: the MPI_Ialltoallv is in flight; true: the MPI_Iallgatherv
+  };
+  void gather(Started& s);  // the alltoallv done: add the slice, start the allgatherv
+
+  MPI_Comm comm_, overlap_comm_;
+  std::deque<Started> started_;  // not yet done, in starting order
+  int64_t done_ = 0;
   int rank_ = 0, size_ = 1;
   std::vector<int> counts_, displs_, recv_counts_, recv_displs_;
   BatchTraffic traffic_;
