@@ -164,8 +164,8 @@ TEST_CASE("mpi: 2 and 4 ranks differ from one process at the same global batch b
     const double test = max_loss_difference(base + "/one/metrics.csv", run + "/metrics.csv", "test_");
     MESSAGE(ranks, " ranks vs 1 process after 4 steps: parameter updates differ by ", update, " (largest: ", worst,
             "), train loss columns by ", train, ", test loss columns by ", test, " (relative)");
-    CHECK(update < 1e-2);  // measured 2.4e-4; without BatchNorm's sync in forward or backward 0.85 - 1.4
-    CHECK(train < 1e-3);   // measured <= 5.3e-5; the loss scaled by the shard instead of the batch: R - 1
+    CHECK(update < 1e-2);  // measured 2e-4 - 6e-4; without BatchNorm's sync in forward or backward 0.85 - 1.4
+    CHECK(train < 1e-3);   // measured <= 5e-6; the loss scaled by the shard instead of the batch: R - 1
     CHECK(test < 1e-3);
   }
 }
