@@ -186,3 +186,28 @@ qloss_usage_test(interpolate "r a.obj b.obj" "--out DIR is required")
 qloss_usage_test(interpolate "r a.obj b.obj --out d --steps 1" "--steps must be in [2, 1000], got 1")
 qloss_usage_test(render "--embedding e.safetensors" "--out PNG is required")
 qloss_usage_test(render "--embedding e.safetensors --mesh m.obj --out x.png" "or --embedding FILE")
+
+# qloss-mpi (issue #17): data-parallel training under mpirun, on loopback (tests/tools/test_mpi.cpp).
+if(TARGET qloss-mpi)
+  qloss_add_test(test_mpi LIBS qloss_tools SOURCES test_mpi.cpp)
+  target_compile_definitions(test_mpi PRIVATE QLOSS_BINARY="$<TARGET_FILE:qloss>"
+                             QLOSS_MPI_BINARY="$<TARGET_FILE:qloss-mpi>" QLOSS_MPIRUN="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_mpi qloss qloss-mpi)
+  add_test(NAME "qloss-mpi: --help exits 0" COMMAND qloss-mpi --help)
+  set_tests_properties("qloss-mpi: --help exits 0" PROPERTIES PASS_REGULAR_EXPRESSION "mpirun -n R qloss-mpi train")
+  add_executable(mpi_sum_check mpi_sum_check.cpp)  # its own main: each rank is a process
+  target_link_libraries(mpi_sum_check PRIVATE qloss_mpi_comm)
+  foreach(ranks 2 3 4)
+    set(mpi_test "qloss-mpi: a sum across ${ranks} ranks is the rank-order sum on every rank")
+    add_test(NAME "${mpi_test}" COMMAND sh -c "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ${MPIEXEC_EXECUTABLE} --oversubscribe -n ${ranks} $<TARGET_FILE:mpi_sum_check>")
+    set_tests_properties("${mpi_test}" PROPERTIES PASS_REGULAR_EXPRESSION "the rank-order sum on all ${ranks} ranks")
+  endforeach()
+  set(mpi_test "qloss-mpi: bench on 2 ranks reports communication time and bytes")
+  add_test(NAME "${mpi_test}"
+           COMMAND sh -c "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ${MPIEXEC_EXECUTABLE} --oversubscribe -n 2 $<TARGET_FILE:qloss-mpi> bench --preset lite --batch 2 --points 256 --steps 1 --warmup 0 --threads 1 --mesh part")
+  set_tests_properties("${mpi_test}" PROPERTIES PASS_REGULAR_EXPRESSION "comm +[0-9.]+ s of the median step in [0-9]+ rank-order sums")
+else()
+  add_test(NAME "qloss-mpi: skipped: qloss-mpi not built"
+           COMMAND sh -c "echo 'skipped: qloss-mpi not built (QLOSS_MPI=OFF, the sanitizer build, or no MPI: apt-get install libopenmpi-dev openmpi-bin)'; exit 77")
+  set_tests_properties("qloss-mpi: skipped: qloss-mpi not built" PROPERTIES SKIP_RETURN_CODE 77)
+endif()
