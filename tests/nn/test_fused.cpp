@@ -32,7 +32,7 @@ static void check_same_gradients(const Tensor& xa, const Tensor& xb, const Layer
 TEST_CASE("edge_conv: the fused layer equals its composition (train and eval, outputs, gradients, statistics)") {
   // C = 6: the per-channel code alone; C = 13: one block of 8 channels in vector registers, then 5.
   for (const bool training : {true, false})
-    for (const auto [D, C] : {std::pair<int64_t, int64_t>{3, 6}, {5, 6}, {3, 13}, {4, 16}}) {
+    for (const auto& [D, C] : {std::pair<int64_t, int64_t>{3, 6}, {5, 6}, {3, 13}, {4, 16}}) {
       CAPTURE(training);
       CAPTURE(D);
       CAPTURE(C);
