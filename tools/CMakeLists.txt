@@ -11,6 +11,7 @@ endif()
 # qloss_tools: the commands alone, each a thin layer over the libraries of the sub-folders.
 add_library(qloss_tools STATIC
   cli.cpp
+  commands.cpp
   memory.cpp
   bench.cpp
   bench_step.cpp

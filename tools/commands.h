@@ -3,6 +3,7 @@
 // UsageError (exit 2: main prints the message and the command's usage line) or qloss::Error
 // (exit 1: main prints the message).
 #pragma once
+#include <string>
 
 namespace qloss {
 
@@ -23,5 +24,20 @@ extern const Command kExperimentCommand;
 extern const Command kEmbedCommand;
 extern const Command kNearestCommand;
 extern const Command kInterpolateCommand;
+
+// What the shared dispatcher (run_command) needs to know of the binary it runs in.
+struct Program {
+  const char* name;   // "qloss": the prefix of usage errors and the --version line
+  const char* usage;  // the binary's usage line
+  void (*help)();     // prints --help
+  std::string who;    // the prefix of a command's failure: "qloss", "qloss-mpi (rank 1)"
+  bool print_usage_errors = true;  // false: a usage error only sets the exit code (qloss-mpi's ranks > 0)
+  std::string unknown_hint;        // appended to "unknown command 'X'"
+};
+
+// main() of qloss and qloss-mpi: argv[1] is --help / --version or the name of one of `commands`,
+// which runs with its errors turned into exit codes — 2 after the message and the usage line
+// (UsageError, bad arguments), 1 after the message (any other exception).
+int run_command(int argc, char** argv, const Command* const* commands, int count, const Program& program);
 
 }  // namespace qloss

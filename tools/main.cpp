@@ -5,10 +5,8 @@
 #include <malloc.h>
 
 #include <cstdio>
-#include <string>
+#include <iterator>
 
-#include "core/error.h"
-#include "tools/cli.h"
 #include "tools/commands.h"
 
 namespace {
@@ -39,11 +37,6 @@ void print_help() {
       "Exit codes: 0 success, 1 failure, 2 usage error.\n");
 }
 
-int usage_error(const std::string& message, const char* usage) {
-  std::fprintf(stderr, "qloss: %s\n%s\n", message.c_str(), usage);
-  return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -52,30 +45,6 @@ int main(int argc, char** argv) {
   // (measured: more than half of a lite training step went to faults and zeroing without this).
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  if (argc < 2) return usage_error("no command given (try 'qloss --help')", kUsage);
-  const std::string cmd = argv[1];
-  if (cmd == "-h" || cmd == "--help" || cmd == "help" || cmd == "--version" || cmd == "version") {
-    if (argc > 2) return usage_error("'" + cmd + "' takes no arguments", kUsage);
-    if (cmd.find("version") != std::string::npos)
-      std::printf("qloss %s\n", QLOSS_VERSION);
-    else
-      print_help();
-    return 0;
-  }
-  for (const Command* c : kCommands) {
-    if (cmd != c->name) continue;
-    try {
-      return c->run(argc, argv);
-    } catch (const qloss::UsageError& e) {
-      return usage_error(std::string(c->name) + ": " + e.what(), c->usage);
-    } catch (const qloss::Error& e) {
-      std::fprintf(stderr, "qloss %s: %s\n", c->name, e.what());
-      return 1;
-    } catch (const std::exception& e) {  // e.g. a std::filesystem error not yet turned into an Error
-      std::fprintf(stderr, "qloss %s: %s\n", c->name, e.what());
-      return 1;
-    }
-  }
-  if (!cmd.empty() && cmd[0] == '-') return usage_error("unknown option '" + cmd + "'", kUsage);
-  return usage_error("unknown command '" + cmd + "'", kUsage);
+  return qloss::run_command(argc, argv, kCommands, int(std::size(kCommands)),
+                            {"qloss", kUsage, print_help, "qloss", true, ""});
 }

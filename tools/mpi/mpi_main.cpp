@@ -17,11 +17,10 @@
 
 #include <chrono>
 #include <cstdio>
+#include <iterator>
 #include <string>
 #include <thread>
 
-#include "core/error.h"
-#include "tools/cli.h"
 #include "tools/commands.h"
 #include "tools/mpi/mpi_comm.h"
 
@@ -57,39 +56,6 @@ void print_help() {
               "the job (non-zero) with its message.\n");
 }
 
-// The command's exit code; messages printed as qloss does (rank 0) or with the rank (others).
-int run(int argc, char** argv, int rank) {
-  const std::string who = rank == 0 ? "qloss-mpi" : "qloss-mpi (rank " + std::to_string(rank) + ")";
-  auto usage_error = [&](const std::string& message, const char* usage) {
-    if (rank == 0) std::fprintf(stderr, "qloss-mpi: %s\n%s\n", message.c_str(), usage);
-    return 2;
-  };
-  if (argc < 2) return usage_error("no command given (try 'qloss-mpi --help')", kUsage);
-  const std::string cmd = argv[1];
-  if (cmd == "-h" || cmd == "--help" || cmd == "help" || cmd == "--version" || cmd == "version") {
-    if (argc > 2) return usage_error("'" + cmd + "' takes no arguments", kUsage);
-    if (rank != 0) return 0;
-    if (cmd.find("version") != std::string::npos)
-      std::printf("qloss-mpi %s\n", QLOSS_VERSION);
-    else
-      print_help();
-    return 0;
-  }
-  for (const Command* c : kCommands) {
-    if (cmd != c->name) continue;
-    try {
-      return c->run(argc, argv);
-    } catch (const qloss::UsageError& e) {
-      return usage_error(std::string(c->name) + ": " + e.what(), c->usage);
-    } catch (const std::exception& e) {  // qloss::Error, or e.g. a std::filesystem error
-      std::fprintf(stderr, "%s %s: %s\n", who.c_str(), c->name, e.what());
-      return 1;
-    }
-  }
-  if (!cmd.empty() && cmd[0] == '-') return usage_error("unknown option '" + cmd + "'", kUsage);
-  return usage_error("unknown command '" + cmd + "' (qloss-mpi runs: train, bench)", kUsage);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -102,7 +68,12 @@ int main(int argc, char** argv) {
     qloss::MpiBatchComm comm(MPI_COMM_WORLD);
     qloss::set_batch_comm(&comm);
     if (comm.rank() != 0 && !std::freopen("/dev/null", "w", stdout)) return 1;  // one --help, not R
-    code = run(argc, argv, comm.rank());
+    // Messages as qloss's (rank 0), or with the rank (the others); usage errors, the same on
+    // every rank, by rank 0 alone.
+    const std::string who = comm.rank() == 0 ? "qloss-mpi" : "qloss-mpi (rank " + std::to_string(comm.rank()) + ")";
+    code = qloss::run_command(argc, argv, kCommands, int(std::size(kCommands)),
+                              {"qloss-mpi", kUsage, print_help, who, comm.rank() == 0,
+                               " (qloss-mpi runs: train, bench)"});
     qloss::set_batch_comm(nullptr);
   }
   std::fflush(stdout);
