@@ -8,9 +8,11 @@
 // 1, and sum() leaves the values as they are, so `qloss` (which has no MPI) runs exactly the code
 // it ran before. qloss-mpi installs its MPI communicator with set_batch_comm at start.
 //
-// sum() is deterministic: values[i] becomes the sum of every rank's values[i] added in rank order
-// 0, 1, ..., R − 1 (floats in double, rounded once), the same bits on every rank and in every run
-// — never an MPI_SUM, whose order of additions is unspecified. It is collective: every rank calls
+// sum() is deterministic: values[i] becomes the sum of every rank's values[i] added in
+// core/tree_sum.h's pairwise tree over the ranks 0, 1, ..., R − 1 (in the values' own type), the
+// same bits on every rank and in every run — never an MPI_SUM, whose order of additions is
+// unspecified. (The tree is the one the batch sums are to use over shapes, issue #17: with R a
+// power of two dividing the batch, the ranks' tree then finishes a single process's.) It is collective: every rank calls
 // it at the same point of the same computation with the same n, which holds because every rank
 // runs the same model on shards of the same batch.
 #pragma once
@@ -30,7 +32,7 @@ class BatchComm {
   virtual ~BatchComm() = default;
   virtual int rank() const = 0;
   virtual int size() const = 0;
-  // values[0, n) <- Σ over ranks in rank order (see above). Collective.
+  // values[0, n) <- Σ over ranks in the tree (see above). Collective.
   virtual void sum(double* values, int64_t n) = 0;
   virtual void sum(float* values, int64_t n) = 0;
   virtual BatchTraffic traffic() const { return {}; }

@@ -157,7 +157,7 @@ BnTerms bn_terms(const BnLayer& bn, int64_t n, Sum&& sum, Centred&& centred) {
 // Sharded (t.offset set by bn_terms): the op passes its shard's sums with x̂ centred on t.mean, the
 // shard's mean ȳ = μ + δ (δ = t.offset). Σ g x̂ about μ is then Σ g (y − ȳ) rstd + δ rstd Σ g; dγ and
 // dβ take the shard's part (the gradient sum across ranks adds the rest), mg and mgx the whole
-// batch's sums (added across ranks in rank order) over the whole batch's n. The op forms dy about
+// batch's sums (added across the ranks) over the whole batch's n. The op forms dy about
 // ȳ, not μ: k (g − mg − (y − μ) rstd mgx) = k (g − mg' − (y − ȳ) rstd mgx) with mg' = mg + δ rstd mgx,
 // so mg' is returned as mg and every op (and the head's closed form, which centres its input on the
 // shard's own mean) gets the whole batch's gradient without knowing of the shards.

@@ -97,7 +97,7 @@ static const char* kBenchHelp =
     "against the sgemm speed of a 2048^3 product through core's matmul at T threads (median of 3).\n"
     "Peak RSS: the process's high-water mark after the steps (bench_step.py reports ru_maxrss).\n"
     "Under mpirun (mpirun -n R qloss-mpi bench ...): each of the R ranks steps on its B / R shapes (B a\n"
-    "multiple of R), and rank 0 reports also the seconds per step inside the rank-order sums\n"
+    "multiple of R), and rank 0 reports also the seconds per step inside the deterministic sums\n"
     "(BatchNorm's statistics, the loss, the gradients: tools/mpi/mpi_comm.h), their count and the\n"
     "bytes it sent per step; the stage \"communication\" is the gradients' part.\n\n"
     "Compare with PyTorch on the same machine, nothing else running, back to back, same T:\n"
@@ -336,7 +336,7 @@ static int step_mode(const StepOptions& o) {
               (long long)o.threads);
   std::printf("memory   peak RSS %.0f MB (the process's high-water mark over the steps)\n", rss_mb);
   if (ranks > 1)
-    std::printf("comm     %.3f s of the median step in %lld rank-order sums (%.1f %%), %.2f MB sent by rank 0 "
+    std::printf("comm     %.3f s of the median step in %lld deterministic sums (%.1f %%), %.2f MB sent by rank 0 "
                 "(%lld values summed)\n",
                 mid.traffic.seconds, (long long)mid.traffic.calls, 100.0 * mid.traffic.seconds / mid.seconds,
                 double(mid.traffic.bytes_sent) / 1e6, (long long)mid.traffic.values);

@@ -9,6 +9,7 @@
 #include "core/gemm.h"
 #include "core/parallel.h"
 #include "core/rng.h"
+#include "core/tree_sum.h"
 
 namespace qloss::test {
 
@@ -86,6 +87,37 @@ TEST_CASE("gemm: Gemm::run equals the naive reference, at 1 and 2 threads bit fo
     ++seed;
   }
   set_num_threads(before);
+}
+
+TEST_CASE("gemm: summed batches add in the tree, so a shard's sums combine to the whole batch's bits") {
+  // The weight gradient of 8 shapes, dW = Σ_b g_b x_bᵀ, against two shards of 4 (and four of 2)
+  // each summed alone and then added as core/tree_sum.h adds them: the same bits.
+  const int64_t M = 150, N = 70, K = 40, B = 8;
+  Rng rng(5, 3);
+  const std::vector<float> A = uniform_values(B * M * K, rng), X = uniform_values(B * N * K, rng);
+  auto dw = [&](int64_t first, int64_t count) {
+    std::vector<float> c(size_t(M * N));
+    Gemm{.trans_b = true, .M = M, .N = N, .K = K, .batches = count, .stride_a = M * K, .stride_b = N * K,
+         .sum_batches = true, .accumulate = false}
+        .run(A.data() + first * M * K, X.data() + first * N * K, c.data());
+    return c;
+  };
+  const std::vector<float> whole = dw(0, B);
+  for (const int64_t shards : {2, 4}) {
+    CAPTURE(shards);
+    std::vector<float> parts;
+    for (int64_t r = 0; r < shards; ++r) {
+      const std::vector<float> p = dw(r * B / shards, B / shards);
+      parts.insert(parts.end(), p.begin(), p.end());
+    }
+    tree_sum(parts.data(), shards, M * N);
+    CHECK(std::vector<float>(parts.begin(), parts.begin() + M * N) == whole);
+  }
+  // Not a running sum: summing the shards in a row differs somewhere (else the test could not fail).
+  std::vector<float> a = dw(0, 2), b = dw(2, 2), c = dw(4, 2), d = dw(6, 2);
+  bool differs = false;
+  for (int64_t i = 0; i < M * N; ++i) differs |= ((a[size_t(i)] + b[size_t(i)]) + c[size_t(i)]) + d[size_t(i)] != whole[size_t(i)];
+  CHECK(differs);
 }
 
 TEST_CASE("gemm: the reference itself is a product (a 2 x 2 by hand)") {

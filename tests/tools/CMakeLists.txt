@@ -198,14 +198,14 @@ if(TARGET qloss-mpi)
   add_executable(mpi_sum_check mpi_sum_check.cpp)  # its own main: each rank is a process
   target_link_libraries(mpi_sum_check PRIVATE qloss_mpi_comm)
   foreach(ranks 2 3 4)
-    set(mpi_test "qloss-mpi: a sum across ${ranks} ranks is the rank-order sum on every rank")
+    set(mpi_test "qloss-mpi: a sum across ${ranks} ranks is the tree sum on every rank")
     add_test(NAME "${mpi_test}" COMMAND sh -c "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ${MPIEXEC_EXECUTABLE} --oversubscribe -n ${ranks} $<TARGET_FILE:mpi_sum_check>")
-    set_tests_properties("${mpi_test}" PROPERTIES PASS_REGULAR_EXPRESSION "the rank-order sum on all ${ranks} ranks")
+    set_tests_properties("${mpi_test}" PROPERTIES PASS_REGULAR_EXPRESSION "the tree sum on all ${ranks} ranks")
   endforeach()
   set(mpi_test "qloss-mpi: bench on 2 ranks reports communication time and bytes")
   add_test(NAME "${mpi_test}"
            COMMAND sh -c "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ${MPIEXEC_EXECUTABLE} --oversubscribe -n 2 $<TARGET_FILE:qloss-mpi> bench --preset lite --batch 2 --points 256 --steps 1 --warmup 0 --threads 1 --mesh part")
-  set_tests_properties("${mpi_test}" PROPERTIES PASS_REGULAR_EXPRESSION "comm +[0-9.]+ s of the median step in [0-9]+ rank-order sums")
+  set_tests_properties("${mpi_test}" PROPERTIES PASS_REGULAR_EXPRESSION "comm +[0-9.]+ s of the median step in [0-9]+ deterministic sums")
 else()
   add_test(NAME "qloss-mpi: skipped: qloss-mpi not built"
            COMMAND sh -c "echo 'skipped: qloss-mpi not built (QLOSS_MPI=OFF, the sanitizer build, or no MPI: apt-get install libopenmpi-dev openmpi-bin)'; exit 77")

@@ -1,7 +1,8 @@
 // mpi_sum_check.cpp: tools/mpi/mpi_comm.h's sum() under mpirun (tests/tools/CMakeLists.txt runs it
-// on 2, 3 and 4 ranks). Every rank must get, bit for bit, the rank-order sum x_0 + x_1 + ... +
-// x_{R-1} of every value (floats added in double, rounded once), for values whose sum depends on
-// the order of the additions (magnitudes 2^-30 to 2^30 of both signs, and 1e16 + 1 − 1e16 + 1), and
+// on 2, 3 and 4 ranks). Every rank must get, bit for bit, the tree sum of the R ranks' values —
+// the ranks [0, R) split into the first ⌈R / 2⌉ and the rest, each half summed so, the halves added,
+// in the values' own type: ((x_0 + x_1) + (x_2 + x_3)) for 4 ranks, (x_0 + x_1) + x_2 for 3 — for
+// values whose sum depends on the order of the additions (magnitudes 2^-30 to 2^30 of both signs, and 1e16 + 1 − 1e16 + 1), and
 // for counts below, at and above R (some ranks own empty slices). Exit 0, or 1 naming the first
 // wrong value. Not a doctest suite: every rank is one process of the same program.
 #include <mpi.h>
@@ -24,20 +25,26 @@ double value(int q, int64_t i) {
   return std::ldexp(mantissa, int(rng.below(61)) - 30);
 }
 
+// The tree sum of ranks [first, first + count)'s i-th values, written out here as the oracle.
+template <class T>
+T tree(int first, int count, int64_t i) {
+  if (count == 1) return T(value(first, i));
+  const int left = (count + 1) / 2;
+  return tree<T>(first, left, i) + tree<T>(first + left, count - left, i);
+}
+
 template <class T>
 bool check(qloss::BatchComm& comm, int64_t n, const char* type) {
   const int R = comm.size();
   std::vector<T> v(static_cast<size_t>(n)), expected(static_cast<size_t>(n));
   for (int64_t i = 0; i < n; ++i) {
     v[size_t(i)] = T(value(comm.rank(), i));
-    double acc = double(T(value(0, i)));
-    for (int q = 1; q < R; ++q) acc += double(T(value(q, i)));
-    expected[size_t(i)] = T(acc);
+    expected[size_t(i)] = tree<T>(0, R, i);
   }
   comm.sum(v.data(), n);
   for (int64_t i = 0; i < n; ++i)
     if (std::memcmp(&v[size_t(i)], &expected[size_t(i)], sizeof(T)) != 0) {
-      std::fprintf(stderr, "rank %d of %d: %s sum of %lld values: value %lld is %.17g, the rank-order sum is %.17g\n",
+      std::fprintf(stderr, "rank %d of %d: %s sum of %lld values: value %lld is %.17g, the tree sum is %.17g\n",
                    comm.rank(), R, type, (long long)n, (long long)i, double(v[size_t(i)]),
                    double(expected[size_t(i)]));
       return false;
@@ -57,7 +64,7 @@ int main(int argc, char** argv) {
       ok = check<double>(comm, n, "double") && ok;
       ok = check<float>(comm, n, "float") && ok;
     }
-    if (ok && comm.rank() == 0) std::printf("the rank-order sum on all %d ranks\n", comm.size());
+    if (ok && comm.rank() == 0) std::printf("the tree sum on all %d ranks\n", comm.size());
   }
   MPI_Finalize();
   return ok ? 0 : 1;

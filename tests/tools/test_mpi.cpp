@@ -146,26 +146,61 @@ TEST_CASE("mpi: 2 and 4 ranks are each bit-identical to themselves, whatever the
   CHECK(fs::exists(base + "/a2/eval_test/eval.csv"));
 }
 
-// Byte identity with one process is issue #17's phase 2: the sums inside the ops and the GEMM must
-// first split the same way at any shard size. Here the ranks' runs must stay within rounding of the
-// single-process run after one epoch (4 Adam steps): a missing BatchNorm sync, a loss scaled by the
-// shard instead of the batch or a shard drawing another shape's uv or points is orders larger.
+// How far run b's first Adam moment is from run a's, relative to a's: ‖m_b − m_a‖ / ‖m_a‖ over every
+// parameter but the zero-gradient ones. After one step m = (1 − β1) g, so this compares the step's
+// gradient, summed over the ranks, with the single process's; `worst` gets the largest per-tensor one.
+double gradient_difference(const std::string& a_path, const std::string& b_path, std::string& worst) {
+  const SafetensorsFile a = load_safetensors(a_path), b = load_safetensors(b_path);
+  const std::string prefix = "optimizer.exp_avg.";
+  double apart = 0.0, size = 0.0, most = 0.0;
+  for (const auto& [name, x] : a.arrays) {
+    if (name.rfind(prefix, 0) != 0 || zero_gradient(name.substr(prefix.size()))) continue;
+    const Array& y = b.arrays.at(name);
+    REQUIRE(x.f32.size() == y.f32.size());
+    double d = 0.0, m = 0.0;
+    for (size_t i = 0; i < x.f32.size(); ++i) {
+      d += std::pow(double(x.f32[i]) - double(y.f32[i]), 2);
+      m += std::pow(double(x.f32[i]), 2);
+    }
+    apart += d, size += m;
+    if (m > 0.0 && std::sqrt(d / m) > most) most = std::sqrt(d / m), worst = name.substr(prefix.size());
+  }
+  REQUIRE(size > 0.0);
+  worst.append(" ").append(std::to_string(most));
+  return std::sqrt(apart / size);
+}
+
+// Byte identity with one process is issue #17's phase 2: the sums inside the ops and the GEMMs must
+// first split the same way at any shard size. Here the ranks must stay within rounding of the single
+// process: the first step's gradient (one step, --stop-after-steps 1: a missing BatchNorm sync, a loss
+// scaled by the shard instead of the batch or a shard drawing another shape's uv or points is orders
+// larger), and the test losses after one epoch (4 Adam steps).
+//
+// Not the parameters after the epoch: that comparison is chaotic. Adam's first steps are ±lr
+// whatever a gradient's size, so an element whose gradient is rounding noise moves by lr either way,
+// and a near-tie (a kNN neighbour, a max over edges) that rounding decides differently sends a
+// point's gradient elsewhere. Measured on two machines of the same code (b3678c9): 5.6e-4 of the
+// update at R = 2 on an AVX2 EPYC, 0.40 on an AVX-512 one, whose kernels round otherwise.
 TEST_CASE("mpi: 2 and 4 ranks differ from one process at the same global batch by rounding only") {
   const std::string data = jittered_dataset("mpi_one"), base = temp_dir("mpi_one");
-  train_mpi(1, mpi_flags(data, base + "/init", 0));  // the initial checkpoint alone
+  auto one_step = [&](int ranks, const std::string& out) {
+    const std::string args = mpi_flags(data, out, 1) + " --stop-after-steps 1";
+    const Ran r = ranks == 1 ? run_qloss(args) : run_mpi(ranks, args);
+    INFO(r.output);
+    REQUIRE(r.code == 130);  // stopped after the step, its checkpoint saved
+  };
+  one_step(1, base + "/step1");
   train_mpi(1, mpi_flags(data, base + "/one", 1));
   for (int ranks : {2, 4}) {
-    const std::string run = base + "/r" + std::to_string(ranks);
-    train_mpi(ranks, mpi_flags(data, run, 1));
+    const std::string run = base + "/r" + std::to_string(ranks), step = base + "/step" + std::to_string(ranks);
+    one_step(ranks, step);
     std::string worst;
-    const double update = update_difference(base + "/init/last.safetensors", base + "/one/last.safetensors",
-                                            run + "/last.safetensors", worst);
-    const double train = max_loss_difference(base + "/one/metrics.csv", run + "/metrics.csv", "train_");
+    const double gradient = gradient_difference(base + "/step1/last.safetensors", step + "/last.safetensors", worst);
+    train_mpi(ranks, mpi_flags(data, run, 1));
     const double test = max_loss_difference(base + "/one/metrics.csv", run + "/metrics.csv", "test_");
-    MESSAGE(ranks, " ranks vs 1 process after 4 steps: parameter updates differ by ", update, " (largest: ", worst,
-            "), train loss columns by ", train, ", test loss columns by ", test, " (relative)");
-    CHECK(update < 1e-2);  // measured 2e-4 - 6e-4; without BatchNorm's sync in forward or backward 0.85 - 1.4
-    CHECK(train < 1e-3);   // measured <= 5e-6; the loss scaled by the shard instead of the batch: R - 1
+    MESSAGE(ranks, " ranks vs 1 process: the first step's gradient differs by ", gradient, " (largest: ", worst,
+            "), the test loss columns after 4 steps by ", test, " (relative)");
+    CHECK(gradient < 1e-3);
     CHECK(test < 1e-3);
   }
 }

@@ -1,9 +1,11 @@
 // mpi_comm.cpp: the deterministic allreduce (mpi_comm.h).
 #include "tools/mpi/mpi_comm.h"
 
+#include <algorithm>
 #include <climits>
 
 #include "core/error.h"
+#include "core/tree_sum.h"
 
 namespace qloss {
 
@@ -43,11 +45,8 @@ void MpiBatchComm::reduce(T* values, int64_t n, MPI_Datatype type) {
   for (int q = 0; q < R; ++q) recv_counts_[size_t(q)] = mine, recv_displs_[size_t(q)] = q * mine;
   MPI_Alltoallv(values, counts_.data(), displs_.data(), type, partial.data(), recv_counts_.data(),
                 recv_displs_.data(), type, comm_);
-  for (int i = 0; i < mine; ++i) {
-    double acc = double(partial[size_t(i)]);
-    for (int q = 1; q < R; ++q) acc += double(partial[size_t(q) * size_t(mine) + size_t(i)]);
-    values[at + i] = T(acc);
-  }
+  tree_sum(partial.data(), R, mine);  // the ranks' partials in the shapes' tree, in T (core/tree_sum.h)
+  std::copy(partial.begin(), partial.begin() + mine, values + at);
   MPI_Allgatherv(MPI_IN_PLACE, 0, type, values, counts_.data(), displs_.data(), type, comm_);
   traffic_.calls += 1;
   traffic_.values += n;
@@ -77,11 +76,8 @@ void MpiBatchComm::start_sum(float* values, int64_t n) {
 void MpiBatchComm::gather(Started& s) {
   MPI_Wait(&s.request, MPI_STATUS_IGNORE);
   const int mine = s.counts[size_t(rank_)], at = s.displs[size_t(rank_)];
-  for (int i = 0; i < mine; ++i) {  // as reduce(): rank order, in double, rounded once
-    double acc = double(s.partial[size_t(i)]);
-    for (int q = 1; q < size_; ++q) acc += double(s.partial[size_t(q) * size_t(mine) + size_t(i)]);
-    s.values[at + i] = float(acc);
-  }
+  tree_sum(s.partial.data(), size_, mine);  // as reduce()
+  std::copy(s.partial.begin(), s.partial.begin() + mine, s.values + at);
   MPI_Iallgatherv(MPI_IN_PLACE, 0, MPI_FLOAT, s.values, s.counts.data(), s.displs.data(), MPI_FLOAT, overlap_comm_,
                   &s.request);
   s.gathering = true;

@@ -2,7 +2,7 @@
 //
 // sum(values, n) is a deterministic allreduce: the buffer is cut into R slices, slice q =
 // [q n / R, (q + 1) n / R); an MPI_Alltoallv hands rank q slice q of every rank's buffer; rank q adds
-// those R partials in rank order 0, 1, ..., R − 1 (floats in double, rounded once); an
+// those R partials in core/tree_sum.h's tree over the ranks (in the values' own type); an
 // MPI_Allgatherv gives every rank every summed slice. Each value is therefore added in one fixed
 // order on one rank and copied to the others: the same bits on every rank and in every run, for any
 // MPI library and network. It sends 2 (R − 1) / R of the buffer per rank, as a ring allreduce does

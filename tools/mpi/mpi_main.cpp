@@ -40,7 +40,7 @@ void print_help() {
       "  mpirun -n R qloss-mpi bench --preset lite --batch B --threads T   (adds communication time, bytes)\n\n"
       "Each of the R ranks trains on its shard of every global batch of --batch B shapes (B a multiple\n"
       "of R), in the order and with the random draws of the single-process run; BatchNorm's statistics,\n"
-      "the loss and the gradients are summed over the ranks in rank order, so every rank makes the same\n"
+      "the loss and the gradients are summed over the ranks in a fixed order, so every rank makes the same\n"
       "Adam update and runs are identical to themselves bit for bit. Against the single-process run\n"
       "they differ by rounding only (sums split differently over the shards; README, \"Training on\n"
       "several machines\"). Rank 0 writes RUN_DIR (checkpoints, metrics.csv, the progress line) and\n"

@@ -36,7 +36,7 @@ void update_slot(AutoEncoder& model, Adam& opt, size_t slot, const std::string& 
 // (batch_comm().start_sum, the gradients packed in slot order) when the bucket is full and runs
 // while the sweep goes on; each later slot checks which sums are done and updates their slots, in
 // order; flush() at the end of the sweep waits for the rest. A sum's values do not depend on how the
-// buckets cut the model (each value is added in rank order), so the bucket size changes only how
+// buckets cut the model (each value is added in one fixed order), so the bucket size changes only how
 // many sums a step makes (one per parameter would cost a latency each), how much of them overlaps
 // the sweep and how many gradients wait at once (up to a few buckets of 4 MB).
 class CompletedSlots {

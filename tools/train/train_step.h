@@ -39,7 +39,7 @@ enum class Update { InBackward, AfterBackward };
 // shard of a global batch of shard.global shapes. Every reduction of the losses is a mean over the
 // batch, so the loss (and each returned term) is scaled by B / shard.global: the ranks' values and
 // gradients add up to the whole batch's. The parameters' gradients, once complete, are summed across
-// ranks in rank order before Adam uses them, so every rank makes the same update: in buckets of
+// ranks in a fixed order before Adam uses them, so every rank makes the same update: in buckets of
 // about 4 MB in the order the backward sweep completes them, each sum started
 // (batch_comm().start_sum) as soon as its bucket is full and running while the sweep goes on.
 // The returned values are this rank's part; the caller adds them across ranks.

@@ -258,7 +258,7 @@ static void check_shards(const TrainConfig& c, const Data& d, int ranks) {
                      std::to_string(ranks) + " ranks; choose another --batch or fewer ranks");
 }
 
-// The ranks' loss values added in rank order (each is its shard's part of the batch mean), and
+// The ranks' loss values added across the ranks (nn/batch_comm.h) (each is its shard's part of the batch mean), and
 // whether any rank was asked to stop (Ctrl-C, --stop-after-steps): all stop at the same step.
 static bool combine_step(LossValues& v, bool stop) {
   BatchComm& comm = batch_comm();

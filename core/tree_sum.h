@@ -1,0 +1,28 @@
+// tree_sum.h: the one order in which qloss adds the per-shape partials of a batch.
+//
+// Every sum over the shapes of a batch (a weight's gradient, a BatchNorm channel's statistics, a
+// loss) is formed from one partial per shape, each computed the same way whatever else is in the
+// batch, and the B partials are added in a fixed pairwise tree: [0, B) is split into its first
+// ⌈B / 2⌉ shapes and the rest, each half summed the same way, and the two halves added. Any
+// aligned run of shapes that the tree splits off is summed exactly as if it were a batch of its
+// own — so the ranks of a data-parallel run (nn/batch_comm.h), each holding the tree of its shard,
+// reach the single process's bits by adding their R partials in the same tree, when R is a power
+// of two dividing B. (Pairwise adds also round less than a running sum: O(log B), not O(B).)
+#pragma once
+#include <cstdint>
+
+namespace qloss {
+
+// parts[b * width + i] for b in [0, count): on return parts[i] holds the tree sum over b (the
+// other rows are overwritten). T is float or double; the adds are in T.
+template <class T>
+void tree_sum(T* parts, int64_t count, int64_t width) {
+  if (count <= 1) return;
+  const int64_t left = (count + 1) / 2;
+  tree_sum(parts, left, width);
+  T* right = parts + left * width;
+  tree_sum(right, count - left, width);
+  for (int64_t i = 0; i < width; ++i) parts[i] += right[i];
+}
+
+}  // namespace qloss
