@@ -55,7 +55,8 @@ void Gemm::run(const float* A, const float* B, float* C) const {
       if (tree) {  // each batch's product from zero, added in core/tree_sum.h's tree, then into C
         thread_local std::vector<float> parts;
         parts.assign(size_t(batches * mi * nj), 0.0f);
-        for (int64_t b = 0; b < batches; ++b) product(b, i0, j0, mi, nj, Map(parts.data() + b * mi * nj, mi, nj, Stride(nj)));
+        for (int64_t b = 0; b < batches; ++b)
+          product(b, i0, j0, mi, nj, Map(parts.data() + b * mi * nj, mi, nj, Stride(nj)));
         tree_sum(parts.data(), batches, mi * nj);
         auto block = Map(C, M, N, Stride(lc)).block(i0, j0, mi, nj);
         const Map total(parts.data(), mi, nj, Stride(nj));

@@ -114,9 +114,9 @@ TEST_CASE("gemm: summed batches add in the tree, so a shard's sums combine to th
     CHECK(std::vector<float>(parts.begin(), parts.begin() + M * N) == whole);
   }
   // Not a running sum: summing the shards in a row differs somewhere (else the test could not fail).
-  std::vector<float> a = dw(0, 2), b = dw(2, 2), c = dw(4, 2), d = dw(6, 2);
+  const std::vector<float> a = dw(0, 2), b = dw(2, 2), c = dw(4, 2), d = dw(6, 2);
   bool differs = false;
-  for (int64_t i = 0; i < M * N; ++i) differs |= ((a[size_t(i)] + b[size_t(i)]) + c[size_t(i)]) + d[size_t(i)] != whole[size_t(i)];
+  for (size_t i = 0; i < size_t(M * N); ++i) differs |= ((a[i] + b[i]) + c[i]) + d[i] != whole[i];
   CHECK(differs);
 }
 

@@ -2,8 +2,9 @@
 // on 2, 3 and 4 ranks). Every rank must get, bit for bit, the tree sum of the R ranks' values —
 // the ranks [0, R) split into the first ⌈R / 2⌉ and the rest, each half summed so, the halves added,
 // in the values' own type: ((x_0 + x_1) + (x_2 + x_3)) for 4 ranks, (x_0 + x_1) + x_2 for 3 — for
-// values whose sum depends on the order of the additions (magnitudes 2^-30 to 2^30 of both signs, and 1e16 + 1 − 1e16 + 1), and
-// for counts below, at and above R (some ranks own empty slices). Exit 0, or 1 naming the first
+// values whose sum depends on the order of the additions (magnitudes 2^-30 to 2^30 of both signs,
+// and 1e16 + 1 − 1e16 + 1, which a rank-order sum gets wrong at 4 ranks), and for counts below, at
+// and above R (some ranks own empty slices). Exit 0, or 1 naming the first
 // wrong value. Not a doctest suite: every rank is one process of the same program.
 #include <mpi.h>
 

@@ -60,10 +60,11 @@ Ran run_mpi(int ranks, const std::string& args, const std::string& env = "", con
                    std::to_string(ranks) + exports + " " + wrapper + " " + QLOSS_MPI_BINARY + " " + args);
 }
 
-void train_mpi(int ranks, const std::string& args) {
+// `qloss ARGS` (ranks = 1) or `qloss-mpi ARGS` on that many ranks, which must exit with `code`.
+void train_mpi(int ranks, const std::string& args, int code = 0) {
   const Ran r = ranks == 1 ? run_qloss(args) : run_mpi(ranks, args);
   INFO(r.output);
-  REQUIRE(r.code == 0);
+  REQUIRE(r.code == code);
 }
 
 // Parameters whose gradient is zero in exact arithmetic, since a BatchNorm follows them and removes
@@ -78,33 +79,49 @@ bool zero_gradient(const std::string& name) {
   return decoder_hidden_bias || name == "encoder.1.bias" || name == "encoder.0.bn5.bias";
 }
 
-// How far run b's parameters are from run a's, relative to how far training moved a's from `base`
-// (the checkpoint both started from): ‖θ_b − θ_a‖ / ‖θ_a − θ_base‖ over every parameter but the
-// zero-gradient ones above (BatchNorm buffers and Adam's moments follow from the parameters). With
-// Adam, whose steps are about lr whatever the gradient's size, this is the share of the update that
-// differs; `worst` gets the largest per-tensor share.
-double update_difference(const std::string& base_path, const std::string& a_path, const std::string& b_path,
-                         std::string& worst) {
-  const SafetensorsFile base = load_safetensors(base_path), a = load_safetensors(a_path), b = load_safetensors(b_path);
+// ‖b − a‖ / ‖a − base‖ (without base: ‖a‖) over the F32 arrays named prefix + a parameter's name,
+// but the zero-gradient parameters above; `worst` gets the parameter with the largest per-tensor
+// ratio and that ratio.
+double relative_difference(const SafetensorsFile& a, const SafetensorsFile& b, const SafetensorsFile* base,
+                           const std::string& prefix, std::string& worst) {
   REQUIRE(a.arrays.size() == b.arrays.size());
-  double apart = 0.0, moved = 0.0, most = 0.0;
+  double apart = 0.0, size = 0.0, most = 0.0;
   for (const auto& [name, x] : a.arrays) {
-    if (x.dtype != "F32" || name.rfind("optimizer.", 0) == 0 || name.find("running_") != std::string::npos ||
-        zero_gradient(name))
+    if (x.dtype != "F32" || name.rfind(prefix, 0) != 0) continue;
+    const std::string param = name.substr(prefix.size());
+    if (param.rfind("optimizer.", 0) == 0 || param.find("running_") != std::string::npos || zero_gradient(param))
       continue;
-    const Array &y = b.arrays.at(name), &x0 = base.arrays.at(name);
+    const Array& y = b.arrays.at(name);
+    const Array* x0 = base ? &base->arrays.at(name) : nullptr;
     REQUIRE(x.f32.size() == y.f32.size());
     double d = 0.0, m = 0.0;
     for (size_t i = 0; i < x.f32.size(); ++i) {
       d += std::pow(double(x.f32[i]) - double(y.f32[i]), 2);
-      m += std::pow(double(x.f32[i]) - double(x0.f32[i]), 2);
+      m += std::pow(double(x.f32[i]) - (x0 ? double(x0->f32[i]) : 0.0), 2);
     }
-    apart += d, moved += m;
-    if (m > 0.0 && std::sqrt(d / m) > most) most = std::sqrt(d / m), worst = name;
+    apart += d, size += m;
+    if (m > 0.0 && std::sqrt(d / m) > most) most = std::sqrt(d / m), worst = param;
   }
-  REQUIRE(moved > 0.0);
+  REQUIRE(size > 0.0);
   worst.append(" ").append(std::to_string(most));
-  return std::sqrt(apart / moved);
+  return std::sqrt(apart / size);
+}
+
+// How far run b's parameters are from run a's, relative to how far training moved a's from `base`
+// (the checkpoint both started from): ‖θ_b − θ_a‖ / ‖θ_a − θ_base‖ (BatchNorm buffers and Adam's
+// moments follow from the parameters). With Adam, whose steps are about lr whatever the gradient's
+// size, this is the share of the update that differs.
+double update_difference(const std::string& base_path, const std::string& a_path, const std::string& b_path,
+                         std::string& worst) {
+  const SafetensorsFile base = load_safetensors(base_path);
+  return relative_difference(load_safetensors(a_path), load_safetensors(b_path), &base, "", worst);
+}
+
+// How far run b's first Adam moment is from run a's, relative to a's: ‖m_b − m_a‖ / ‖m_a‖. After one
+// step m = (1 − β1) g, so this compares the step's gradient, summed over the ranks, with the single
+// process's.
+double gradient_difference(const std::string& a_path, const std::string& b_path, std::string& worst) {
+  return relative_difference(load_safetensors(a_path), load_safetensors(b_path), nullptr, "optimizer.exp_avg.", worst);
 }
 
 // The largest relative difference of the loss columns of two metrics.csv files (same rows) whose
@@ -146,30 +163,6 @@ TEST_CASE("mpi: 2 and 4 ranks are each bit-identical to themselves, whatever the
   CHECK(fs::exists(base + "/a2/eval_test/eval.csv"));
 }
 
-// How far run b's first Adam moment is from run a's, relative to a's: ‖m_b − m_a‖ / ‖m_a‖ over every
-// parameter but the zero-gradient ones. After one step m = (1 − β1) g, so this compares the step's
-// gradient, summed over the ranks, with the single process's; `worst` gets the largest per-tensor one.
-double gradient_difference(const std::string& a_path, const std::string& b_path, std::string& worst) {
-  const SafetensorsFile a = load_safetensors(a_path), b = load_safetensors(b_path);
-  const std::string prefix = "optimizer.exp_avg.";
-  double apart = 0.0, size = 0.0, most = 0.0;
-  for (const auto& [name, x] : a.arrays) {
-    if (name.rfind(prefix, 0) != 0 || zero_gradient(name.substr(prefix.size()))) continue;
-    const Array& y = b.arrays.at(name);
-    REQUIRE(x.f32.size() == y.f32.size());
-    double d = 0.0, m = 0.0;
-    for (size_t i = 0; i < x.f32.size(); ++i) {
-      d += std::pow(double(x.f32[i]) - double(y.f32[i]), 2);
-      m += std::pow(double(x.f32[i]), 2);
-    }
-    apart += d, size += m;
-    if (m > 0.0 && std::sqrt(d / m) > most) most = std::sqrt(d / m), worst = name.substr(prefix.size());
-  }
-  REQUIRE(size > 0.0);
-  worst.append(" ").append(std::to_string(most));
-  return std::sqrt(apart / size);
-}
-
 // Byte identity with one process is issue #17's phase 2: the sums inside the ops and the GEMMs must
 // first split the same way at any shard size. Here the ranks must stay within rounding of the single
 // process: the first step's gradient (one step, --stop-after-steps 1: a missing BatchNorm sync, a loss
@@ -183,11 +176,8 @@ double gradient_difference(const std::string& a_path, const std::string& b_path,
 // update at R = 2 on an AVX2 EPYC, 0.40 on an AVX-512 one, whose kernels round otherwise.
 TEST_CASE("mpi: 2 and 4 ranks differ from one process at the same global batch by rounding only") {
   const std::string data = jittered_dataset("mpi_one"), base = temp_dir("mpi_one");
-  auto one_step = [&](int ranks, const std::string& out) {
-    const std::string args = mpi_flags(data, out, 1) + " --stop-after-steps 1";
-    const Ran r = ranks == 1 ? run_qloss(args) : run_mpi(ranks, args);
-    INFO(r.output);
-    REQUIRE(r.code == 130);  // stopped after the step, its checkpoint saved
+  auto one_step = [&](int ranks, const std::string& out) {  // exit 130: stopped, its checkpoint saved
+    train_mpi(ranks, mpi_flags(data, out, 1) + " --stop-after-steps 1", 130);
   };
   one_step(1, base + "/step1");
   train_mpi(1, mpi_flags(data, base + "/one", 1));

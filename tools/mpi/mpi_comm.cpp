@@ -30,6 +30,14 @@ void MpiBatchComm::slices(int64_t n, std::vector<int>& counts, std::vector<int>&
   }
 }
 
+// Rank q's part of this rank's slice is partial[q * mine, (q + 1) * mine): their sum, added in
+// core/tree_sum.h's tree over the ranks in T, into out[0, mine).
+template <class T>
+static void add_partials(std::vector<T>& partial, int ranks, int mine, T* out) {
+  tree_sum(partial.data(), ranks, mine);
+  std::copy(partial.begin(), partial.begin() + mine, out);
+}
+
 void MpiBatchComm::sum(double* values, int64_t n) { reduce(values, n, MPI_DOUBLE); }
 void MpiBatchComm::sum(float* values, int64_t n) { reduce(values, n, MPI_FLOAT); }
 
@@ -45,8 +53,7 @@ void MpiBatchComm::reduce(T* values, int64_t n, MPI_Datatype type) {
   for (int q = 0; q < R; ++q) recv_counts_[size_t(q)] = mine, recv_displs_[size_t(q)] = q * mine;
   MPI_Alltoallv(values, counts_.data(), displs_.data(), type, partial.data(), recv_counts_.data(),
                 recv_displs_.data(), type, comm_);
-  tree_sum(partial.data(), R, mine);  // the ranks' partials in the shapes' tree, in T (core/tree_sum.h)
-  std::copy(partial.begin(), partial.begin() + mine, values + at);
+  add_partials(partial, R, mine, values + at);
   MPI_Allgatherv(MPI_IN_PLACE, 0, type, values, counts_.data(), displs_.data(), type, comm_);
   traffic_.calls += 1;
   traffic_.values += n;
@@ -76,8 +83,7 @@ void MpiBatchComm::start_sum(float* values, int64_t n) {
 void MpiBatchComm::gather(Started& s) {
   MPI_Wait(&s.request, MPI_STATUS_IGNORE);
   const int mine = s.counts[size_t(rank_)], at = s.displs[size_t(rank_)];
-  tree_sum(s.partial.data(), size_, mine);  // as reduce()
-  std::copy(s.partial.begin(), s.partial.begin() + mine, s.values + at);
+  add_partials(s.partial, size_, mine, s.values + at);
   MPI_Iallgatherv(MPI_IN_PLACE, 0, MPI_FLOAT, s.values, s.counts.data(), s.displs.data(), MPI_FLOAT, overlap_comm_,
                   &s.request);
   s.gathering = true;
