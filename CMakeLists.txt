@@ -29,7 +29,11 @@ target_compile_options(qloss_openmp INTERFACE ${QLOSS_OPENMP_FLAGS})
 target_link_options(qloss_openmp INTERFACE ${QLOSS_OPENMP_FLAGS})
 
 # Eigen's own threading is off: all parallelism is our OpenMP loops with fixed-size chunks.
-add_compile_definitions(EIGEN_DONT_PARALLELIZE QLOSS_VERSION="${PROJECT_VERSION}")
+# EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=0: every product goes through Eigen's blocked kernel, never its
+# coefficient-based path for tiny sizes (K + M + N < 20), which vectorises from the destination's
+# first aligned element: there a value's rounding followed its address, so one shape's product
+# inside a batch and the same product alone (a data-parallel shard) differed in the last bit.
+add_compile_definitions(EIGEN_DONT_PARALLELIZE EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=0 QLOSS_VERSION="${PROJECT_VERSION}")
 # -Wmaybe-uninitialized: GCC 12 false positives inside Eigen's AVX-512 kernels.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
 # -fno-math-errno: sqrt, exp, ... never set errno (nothing reads it after a math call), which lets

@@ -5,6 +5,7 @@ add_subdirectory(io)
 add_library(qloss_core_base STATIC
   rng.cpp
   profile.cpp
+  batch_comm.cpp
 )
 target_link_libraries(qloss_core_base PUBLIC Eigen3::Eigen qloss_openmp qloss_io)
 

@@ -5,7 +5,7 @@
 // so a block of a larger matrix (some columns of a weight, say) is used in place. Batched: operand
 // b starts at X + b * stride_X (stride 0 shares it); with sum_batches C is one matrix receiving the
 // sum over b: each batch's product from zero, added in core/tree_sum.h's pairwise tree (so a shard
-// of batches sums as the whole batch's tree does there; nn/batch_comm.h). C is cut into equal
+// of batches sums as the whole batch's tree does there; core/batch_comm.h). C is cut into equal
 // tiles of at most 128 x 256 set by (M, N) alone, one thread per tile, each tile summing its K
 // terms in the same order, so the result does not depend on the thread count. Products are
 // Eigen's (single-threaded inside a tile: EIGEN_DONT_PARALLELIZE).

@@ -41,6 +41,11 @@ Tensor sum(const Tensor& x);                                 // all elements -> 
 Tensor sum(const Tensor& x, int axis, bool keepdim = false);
 Tensor mean(const Tensor& x);
 Tensor mean(const Tensor& x, int axis, bool keepdim = false);
+// Σ x / (B_all · per_shape) for x (B, ...) whose leading axis holds a batch's shapes: per shape,
+// then the shapes' tree (core/tree_sum.h). B_all is the whole batch's shape count: with batch_comm()
+// of R ranks (core/batch_comm.h) every rank's shapes, and the value is the whole batch's on every
+// rank — a collective, called by every rank at the same point. ∂x = g / (B_all · per_shape).
+Tensor batch_mean(const Tensor& x, double per_shape);
 struct MaxResult {
   Tensor values;
   Indices indices;  // position of the maximum along the axis; ties -> the lowest index

@@ -1,13 +1,17 @@
-// reduce.cpp: sum, mean and max over an axis or over everything, forward with backward.
+// reduce.cpp: sum, mean and max over an axis or over everything, and a batch's mean over its shapes
+// (batch_mean), forward with backward.
 //
 // An axis splits x into (outer, A, inner): y[o, i] = reduce over a of x[o, a, i]. Sums accumulate in
 // double in the order a = 0, 1, ...; the total sum adds fixed-size chunk partials in chunk order.
 #include <cmath>
+#include <vector>
 
 #include "core/autograd.h"
+#include "core/batch_comm.h"
 #include "core/error.h"
 #include "core/ops.h"
 #include "core/parallel.h"
+#include "core/tree_sum.h"
 
 namespace qloss {
 
@@ -67,6 +71,19 @@ static Tensor sum_axis(Op op, const Tensor& x, int axis, bool keepdim, double di
   return y;
 }
 
+// y = total / divisor, a sum of every value of x, on the tape: dx += dy / divisor.
+static Tensor record_total(Op op, const Tensor& x, double total, double divisor) {
+  Tensor y = Tensor::scalar(float(total / divisor));
+  record(y, op, {x}, [x, divisor](TensorImpl& out) {
+    float* gx = grad_or_null(x);
+    const float g = float(out.grad[0] / divisor);
+    parallel_for(x.numel(), kGrain, [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i) gx[i] += g;
+    });
+  });
+  return y;
+}
+
 // y = (sum of all x) / divisor, from chunk partials added in chunk order.
 static Tensor sum_all(Op op, const Tensor& x, double divisor) {
   const int64_t n = x.numel();
@@ -79,15 +96,7 @@ static Tensor sum_all(Op op, const Tensor& x, double divisor) {
   });
   double total = 0.0;
   for (double p : partial) total += p;
-  Tensor y = Tensor::scalar(float(total / divisor));
-  record(y, op, {x}, [x, divisor](TensorImpl& out) {
-    float* gx = grad_or_null(x);
-    const float g = float(out.grad[0] / divisor);
-    parallel_for(x.numel(), kGrain, [&](int64_t begin, int64_t end) {
-      for (int64_t i = begin; i < end; ++i) gx[i] += g;
-    });
-  });
-  return y;
+  return record_total(op, x, total, divisor);
 }
 
 Tensor sum(const Tensor& x) { return sum_all(Op::sum, x, 1.0); }
@@ -96,6 +105,26 @@ Tensor sum(const Tensor& x, int axis, bool keepdim) { return sum_axis(Op::sum, x
 Tensor mean(const Tensor& x) {
   QLOSS_CHECK(x.numel() > 0, "mean: the tensor of shape ", x.shape().str(), " is empty");
   return sum_all(Op::mean, x, double(x.numel()));
+}
+
+// Each shape's values in order in double, the shapes in core/tree_sum.h's tree; sharded, the ranks'
+// [tree | shapes] added across the ranks, so B_all and the sum are the whole batch's on every rank.
+Tensor batch_mean(const Tensor& x, double per_shape) {
+  QLOSS_CHECK(x.rank() >= 1 && x.numel() > 0, "batch_mean: the tensor of shape ", x.shape().str(), " is empty");
+  const int64_t B = x.size(0), n = x.numel() / B;
+  const float* px = x.data();
+  std::vector<double> shapes(size_t(B), 0.0);
+  parallel_for(B, 1, [&](int64_t b0, int64_t b1) {
+    for (int64_t b = b0; b < b1; ++b) {
+      double acc = 0.0;
+      for (int64_t i = 0; i < n; ++i) acc += px[b * n + i];
+      shapes[size_t(b)] = acc;
+    }
+  });
+  tree_sum(shapes.data(), B, 1);
+  double whole[2] = {shapes[0], double(B)};  // [Σ | shapes]
+  if (batch_comm().size() > 1) batch_comm().sum(whole, 2);
+  return record_total(Op::batch_mean, x, whole[0], whole[1] * per_shape);
 }
 
 Tensor mean(const Tensor& x, int axis, bool keepdim) {

@@ -5,7 +5,7 @@
 // batch, and the B partials are added in a fixed pairwise tree: [0, B) is split into its first
 // ⌈B / 2⌉ shapes and the rest, each half summed the same way, and the two halves added. Any
 // aligned run of shapes that the tree splits off is summed exactly as if it were a batch of its
-// own — so the ranks of a data-parallel run (nn/batch_comm.h), each holding the tree of its shard,
+// own — so the ranks of a data-parallel run (core/batch_comm.h), each holding the tree of its shard,
 // reach the single process's bits by adding their R partials in the same tree, when R is a power
 // of two dividing B. (Pairwise adds also round less than a running sum: O(log B), not O(B).)
 #pragma once

@@ -27,7 +27,7 @@ MeshTopology mesh_topology(const MatrixX3i& F, int64_t vertex_count) {
 }
 
 Tensor reduce_points(const Tensor& errors, Reduction r) {
-  return r == Reduction::Mean ? mean(errors) : mul_scalar(sum(errors), 1.0f / float(errors.size(0)));
+  return batch_mean(errors, r == Reduction::Mean ? double(errors.numel() / errors.size(0)) : 1.0);
 }
 
 void check_point_tensor(const Tensor& t, int64_t B, int64_t N, int64_t C, const char* what) {

@@ -37,6 +37,8 @@ enum class Reduction {
   Mean,      // mean over points and batch (AtlasNet's convention)
 };
 
+// core's batch_mean: each shape's errors summed, the shapes added in core/tree_sum.h's tree; with
+// qloss-mpi the whole batch's value on every rank (a shard's errors are its part of the batch).
 Tensor reduce_points(const Tensor& errors, Reduction r);
 
 // Throws unless there are B topologies, each over N vertices with valid indices; `what` names the loss.

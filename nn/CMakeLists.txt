@@ -14,6 +14,5 @@ add_library(qloss_nn STATIC
   atlasnet.cpp
   autoencoder.cpp
   update_bn.cpp
-  batch_comm.cpp
 )
 target_link_libraries(qloss_nn PUBLIC qloss_core)

@@ -3,6 +3,7 @@
 // at once: its activations are (1, C, B M), so each layer is one matrix product with B M columns.
 #include "nn/atlasnet.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -11,6 +12,7 @@
 #include "core/gemm.h"
 #include "core/ops.h"
 #include "core/parallel.h"
+#include "core/tree_sum.h"
 #include "nn/bn_kernels.h"
 
 namespace qloss {
@@ -39,7 +41,9 @@ static void patch_input_forward(const PatchInputSaved& s, float* H) {
   const int64_t B = s.B, L = s.L, P = s.P, C = s.C, Cin = s.Cin, M = s.M;
   const float *W = s.weight.data(), *U = s.uv.data();
   std::vector<float> zc(size_t(B * C));  // z_b W_zᵀ (+ bias)
-  Gemm{.trans_b = true, .M = B, .N = C, .K = L, .ldb = Cin, .accumulate = false}.run(s.z.data(), W + 2, zc.data());
+  Gemm{.trans_b = true, .M = 1, .N = C, .K = L, .batches = B, .stride_a = L, .stride_c = C, .ldb = Cin,
+       .accumulate = false}
+      .run(s.z.data(), W + 2, zc.data());  // one product per shape (core/batch_comm.h's shards)
   const float* bias = s.bias.defined() ? s.bias.data() : nullptr;
   parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
     for (int64_t c = c0; c < c1; ++c)
@@ -56,27 +60,31 @@ static void patch_input_backward(const PatchInputSaved& sv, const float* g, floa
                                  float* gb) {
   const int64_t B = sv.B, L = sv.L, P = sv.P, C = sv.C, Cin = sv.Cin, M = sv.M;
   const float *W = sv.weight.data(), *U = sv.uv.data();
+  // Per shape: Σ_m dh, Σ_m dh u, Σ_m dh v as floats, the shapes' floats then in core/tree_sum.h's
+  // tree (each gradient is a tree of per-shape floats: core/batch_comm.h's shards).
   std::vector<float> s(size_t(B * C));  // s_b = Σ_m dh_b, (B, C)
   parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
+    std::vector<float> parts(size_t(std::max<int64_t>(B, 1) * 3));
     for (int64_t c = c0; c < c1; ++c) {
-      double du = 0.0, dv = 0.0, sum = 0.0;
-      for (int64_t bb = 0; bb < B; ++bb) {  // Σ_m dh, Σ_m dh u, Σ_m dh v over shape bb's points
+      for (int64_t bb = 0; bb < B; ++bb) {  // shape bb's points
         const float *gb_ = g + c * P + bb * M, *u = U + bb * M, *v = U + P + bb * M;
         const std::array<double, 3> t = lane_sums<3>(1, M, [&](int64_t, int64_t m) {
           const double gc = gb_[m];
           return std::array<double, 3>{gc, gc * u[m], gc * v[m]};
         });
         s[size_t(bb * C + c)] = float(t[0]);
-        sum += t[0];
-        du += t[1];
-        dv += t[2];
+        for (int64_t i = 0; i < 3; ++i) parts[size_t(bb * 3 + i)] = float(t[size_t(i)]);
       }
-      if (gw) gw[c * Cin] += float(du), gw[c * Cin + 1] += float(dv);
-      if (gb) gb[c] += float(sum);
+      tree_sum(parts.data(), B, 3);
+      if (gw) gw[c * Cin] += parts[1], gw[c * Cin + 1] += parts[2];
+      if (gb) gb[c] += parts[0];
     }
   });
-  if (gw) Gemm{.trans_a = true, .M = C, .N = L, .K = B, .ldc = Cin}.run(s.data(), sv.z.data(), gw + 2);
-  if (gz) Gemm{.M = B, .N = L, .K = C, .ldb = Cin}.run(s.data(), W + 2, gz);
+  if (gw)  // dW_z = Σ_b s_b z_bᵀ, the shapes' outer products in the tree
+    Gemm{.trans_a = true, .M = C, .N = L, .K = 1, .batches = B, .stride_a = C, .stride_b = L, .sum_batches = true,
+         .ldc = Cin}
+        .run(s.data(), sv.z.data(), gw + 2);
+  if (gz) Gemm{.M = 1, .N = L, .K = C, .batches = B, .stride_a = C, .stride_c = L, .ldb = Cin}.run(s.data(), W + 2, gz);
   if (guv)
     for (int64_t t = 0; t < 2; ++t)
       for (int64_t c = 0; c < C; ++c)
@@ -109,10 +117,11 @@ Tensor patch_input_reference(const Tensor& uv, const Tensor& z, const Conv1d& co
 }
 
 Tensor PointGenCon::forward(const Tensor& uv, const Tensor& z) {
+  const int64_t B = z.size(0);
   Tensor h = input.forward(uv, z);  // conv1 on [uv; z]           (1, c, B M)
-  h = hidden1.forward(h);           // bn1, ReLU, conv2           (1, c/2, B M)
-  h = hidden2.forward(h);           // bn2, ReLU, conv3           (1, c/4, B M)
-  h = hidden3.forward(h);           // bn3, ReLU, conv4           (1, 3, B M)
+  h = hidden1.forward(h, B);        // bn1, ReLU, conv2           (1, c/2, B M)
+  h = hidden2.forward(h, B);        // bn2, ReLU, conv3           (1, c/4, B M)
+  h = hidden3.forward(h, B);        // bn3, ReLU, conv4           (1, 3, B M)
   return tanh(h);
 }
 

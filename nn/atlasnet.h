@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/rng.h"
-#include "nn/batch_comm.h"
+#include "core/batch_comm.h"
 #include "nn/batchnorm.h"
 #include "nn/bn_relu_conv.h"
 #include "nn/layers.h"
@@ -38,7 +38,8 @@ struct PatchInput {
 
 struct BnReluConv {  // bn_i → ReLU → conv_{i+1}: x (1, in, B M) -> (1, out, B M)
   BnReluConv(int64_t in, int64_t out) : bn(in), conv(in, out) {}
-  Tensor forward(const Tensor& x) { return bn_relu_conv(x, bn, conv); }
+  // shapes: the B shapes whose points are x's columns (B runs of M), for the per-shape sums.
+  Tensor forward(const Tensor& x, int64_t shapes) { return bn_relu_conv(x, bn, conv, shapes); }
 
   BatchNorm1d bn;
   Conv1d conv;

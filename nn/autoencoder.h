@@ -46,7 +46,7 @@ class AutoEncoder : public Module {
  public:
   explicit AutoEncoder(const ModelConfig& c);
   // uv_rng: random uv (training) when given, the regular grid otherwise. shard: x is that part of
-  // a global batch (nn/batch_comm.h); every random draw is the one of its shape in the whole batch.
+  // a global batch (core/batch_comm.h); every random draw is the one of its shape in the whole batch.
   Tensor forward(const Tensor& x, Rng* uv_rng, const BatchShard& shard = {});
   // The latent alone, (B, N, 3) -> (B, latent): the encoder's output after Linear, BN and ReLU,
   // exactly what forward hands the decoder (in eval mode: the embedding of each shape).

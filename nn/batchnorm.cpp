@@ -3,6 +3,8 @@
 // bn_kernels.h.
 #include "nn/batchnorm.h"
 
+#include <array>
+
 #include "core/autograd.h"
 #include "core/error.h"
 #include "core/ops.h"
@@ -20,18 +22,17 @@ struct BatchNormSaved {
   int64_t B, C, L;
 };
 
-// Forward: mean and var per channel (double, two passes in (b, l) order; training) or the running
-// statistics (eval), then y = x · scale + shift = γ (x − mean) rstd + β. One thread per channel.
+// Forward: mean and var per channel (double, two passes, bn_kernels.h's lane_sums: per shape, then
+// the shapes' tree; training) or the running statistics (eval), then y = x · scale + shift =
+// γ (x − mean) rstd + β. One thread per channel.
 static BnTerms batch_norm_forward(const float* x, int64_t B, int64_t C, int64_t L, const BnLayer& bn, float* y) {
-  auto per_channel = [&](auto f) {  // Σ over (b, l) of f(value, c), one thread per channel
+  auto per_channel = [&](auto f) {  // Σ over (b, l) of f(value, c)
     std::vector<double> s(static_cast<size_t>(C), 0.0);
     parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
-      for (int64_t c = c0; c < c1; ++c) {
-        double acc = 0.0;
-        for (int64_t b = 0; b < B; ++b)
-          for (int64_t l = 0; l < L; ++l) acc += f(x[(b * C + c) * L + l], c);
-        s[size_t(c)] = acc;
-      }
+      for (int64_t c = c0; c < c1; ++c)
+        s[size_t(c)] = lane_sums<1>(B, L, [&](int64_t b, int64_t l) {
+          return std::array<double, 1>{f(x[(b * C + c) * L + l], c)};
+        })[0];
     });
     return s;
   };
@@ -61,19 +62,16 @@ static BnTerms batch_norm_forward(const float* x, int64_t B, int64_t C, int64_t 
 static void batch_norm_backward(const BatchNormSaved& s, const float* g, float* gx, float* gw, float* gb) {
   const int64_t B = s.B, C = s.C, L = s.L;
   const float* px = s.x.data();
-  std::vector<double> sums(size_t(2 * C));  // [Σ g | Σ g x̂]
+  std::vector<double> sums(size_t(2 * C));  // [Σ g | Σ g x̂], per shape then the tree (lane_sums)
   parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
     for (int64_t c = c0; c < c1; ++c) {
       const double mean = s.t.mean[size_t(c)], rstd = s.t.rstd[size_t(c)];
-      double sg = 0.0, sgx = 0.0;
-      for (int64_t b = 0; b < B; ++b)
-        for (int64_t l = 0; l < L; ++l) {
-          const int64_t i = (b * C + c) * L + l;
-          sg += g[i];
-          sgx += g[i] * (px[i] - mean) * rstd;
-        }
-      sums[size_t(c)] = sg;
-      sums[size_t(C + c)] = sgx;
+      const std::array<double, 2> t = lane_sums<2>(B, L, [&](int64_t b, int64_t l) {
+        const int64_t i = (b * C + c) * L + l;
+        return std::array<double, 2>{double(g[i]), g[i] * (px[i] - mean) * rstd};
+      });
+      sums[size_t(c)] = t[0];
+      sums[size_t(C + c)] = t[1];
     }
   });
   const BnGrad d = bn_grad(s.t, sums, s.weight.data(), gw, gb);
@@ -86,7 +84,7 @@ static Tensor batch_norm_op(const Tensor& x, const Tensor& weight, const Tensor&
   const int64_t B = x.size(0), C = x.size(1), L = x.numel() / std::max<int64_t>(1, B * C), n = B * L;
   QLOSS_CHECK(weight.numel() == C && bias.numel() == C && bn.channels == C, "batch_norm: input of shape ",
               x.shape().str(), " has ", C, " channels but the layer has ", weight.numel());
-  // Sharded over ranks (nn/batch_comm.h), one value here may be one of many: bn_terms checks the whole batch's.
+  // Sharded over ranks (core/batch_comm.h), one value here may be one of many: bn_terms checks the whole batch's.
   QLOSS_CHECK(!bn.training || n > 1 || batch_comm().size() > 1,
               "batch_norm: training needs more than one value per channel, input shape ", x.shape().str());
   Tensor y = empty_like_shape(x.shape());

@@ -17,8 +17,24 @@ namespace qloss {
 struct BnReluConvSaved {
   Tensor x, weight, bias, gamma;
   BnTerms t;
-  int64_t B, C, L, Cout;
+  int64_t B, C, L, Cout, runs;
 };
+
+// The products of a layer, one per shape: with runs = 1 one per b; with runs > 1 (B = 1) one per
+// run of L / runs columns, in place through the leading dimension. So a shape's values never
+// depend on which other shapes share the batch (data-parallel shards, core/batch_comm.h).
+static Gemm per_shape(Gemm g, int64_t B, int64_t L, int64_t runs, int64_t rows_a, int64_t rows_b, int64_t rows_c) {
+  if (runs == 1) {
+    g.batches = B;
+    g.stride_a = rows_a * L, g.stride_b = rows_b * L, g.stride_c = rows_c * L;
+    return g;
+  }
+  const int64_t Lr = L / runs;
+  g.batches = runs;
+  g.stride_a = rows_a ? Lr : 0, g.stride_b = rows_b ? Lr : 0, g.stride_c = rows_c ? Lr : 0;
+  g.lda = rows_a ? L : 0, g.ldb = rows_b ? L : 0, g.ldc = rows_c ? L : 0;
+  return g;
+}
 
 // a = ReLU(x · scale + shift) per channel, (B, C, L) — the forward's and the backward's.
 static void activate(const float* x, const BnTerms& t, int64_t B, int64_t C, int64_t L, float* a) {
@@ -37,14 +53,15 @@ static void activate(const float* x, const BnTerms& t, int64_t B, int64_t C, int
 
 // Forward: the BN terms of x (per channel, lane sums in double; one thread per channel), then
 // a = ReLU(BN(x)) and y = W a_b + bias per shape b. a is dropped: only x is kept.
-static BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_t L, const BnLayer& bn,
+static BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_t L, int64_t runs, const BnLayer& bn,
                                     const float* W, const float* bias, int64_t Cout, float* y) {
-  auto per_channel = [&](auto f) {  // Σ over (b, l) of f(value, c), one thread per channel
+  const int64_t Lr = L / runs;
+  auto per_channel = [&](auto f) {  // Σ over (b, l) of f(value, c), per shape; one thread per channel
     std::vector<double> s(static_cast<size_t>(C), 0.0);
     parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
       for (int64_t c = c0; c < c1; ++c)
-        s[size_t(c)] = lane_sums<1>(B, L, [&](int64_t b, int64_t l) {
-          return std::array<double, 1>{f(x[(b * C + c) * L + l], c)};
+        s[size_t(c)] = lane_sums<1>(B * runs, Lr, [&](int64_t j, int64_t l) {
+          return std::array<double, 1>{f(x[((j / runs) * C + c) * L + (j % runs) * Lr + l], c)};
         })[0];
     });
     return s;
@@ -59,8 +76,7 @@ static BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_
       });
   std::vector<float> a(size_t(B * C * L));
   activate(x, t, B, C, L, a.data());
-  Gemm{.M = Cout, .N = L, .K = C, .batches = B, .stride_b = C * L, .stride_c = Cout * L, .accumulate = false}.run(
-      W, a.data(), y);
+  per_shape({.M = Cout, .N = Lr, .K = C, .accumulate = false}, B, L, runs, 0, C, Cout).run(W, a.data(), y);
   if (bias) add_channel_bias(y, bias, B, Cout, L);
   return t;
 }
@@ -71,27 +87,27 @@ static BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_
 // Every gradient pointer accumulates and may be null.
 static void bn_relu_conv_backward(const BnReluConvSaved& s, const float* g, float* gx, float* gw, float* gbias,
                                   float* ggamma, float* gbeta) {
-  const int64_t B = s.B, C = s.C, L = s.L, Cout = s.Cout;
+  const int64_t B = s.B, C = s.C, L = s.L, Cout = s.Cout, runs = s.runs, Lr = L / runs;
   const float* X = s.x.data();
   std::vector<float> a(size_t(B * C * L));
   activate(X, s.t, B, C, L, a.data());
-  if (gw)
-    Gemm{.trans_b = true, .M = Cout, .N = C, .K = L, .batches = B, .stride_a = Cout * L, .stride_b = C * L,
-         .sum_batches = true}
-        .run(g, a.data(), gw);
-  if (gbias) add_channel_sums(g, gbias, B, Cout, L);
+  if (gw) {  // the shapes' products in the tree
+    Gemm d = per_shape({.trans_b = true, .M = Cout, .N = C, .K = Lr}, B, L, runs, Cout, C, 0);
+    d.sum_batches = true;
+    d.run(g, a.data(), gw);
+  }
+  if (gbias) add_channel_sums(g, gbias, B, Cout, L, runs);
   if (!gx && !ggamma && !gbeta) return;
   // dz = (Wᵀ g) · [a > 0] in its own buffer, masked in the pass that sums [Σ dz | Σ dz x̂].
   std::vector<float> dz(size_t(B * C * L));
-  Gemm{.trans_a = true, .M = C, .N = L, .K = Cout, .batches = B, .stride_b = Cout * L, .stride_c = C * L,
-       .accumulate = false}
+  per_shape({.trans_a = true, .M = C, .N = Lr, .K = Cout, .accumulate = false}, B, L, runs, 0, Cout, C)
       .run(s.weight.data(), g, dz.data());
   std::vector<double> sums(size_t(2 * C), 0.0);
   parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
     for (int64_t c = c0; c < c1; ++c) {
       const double mean = s.t.mean[size_t(c)], rstd = s.t.rstd[size_t(c)];
-      const std::array<double, 2> sc = lane_sums<2>(B, L, [&](int64_t b, int64_t l) {
-        const size_t i = size_t((b * C + c) * L + l);
+      const std::array<double, 2> sc = lane_sums<2>(B * runs, Lr, [&](int64_t j, int64_t l) {
+        const size_t i = size_t(((j / runs) * C + c) * L + (j % runs) * Lr + l);
         const float d = a[i] > 0.0f ? dz[i] : 0.0f;  // ReLU's gradient, written back for gx below
         dz[i] = d;
         return std::array<double, 2>{double(d), double(d) * ((X[i] - mean) * rstd)};
@@ -104,14 +120,16 @@ static void bn_relu_conv_backward(const BnReluConvSaved& s, const float* g, floa
   if (gx) bn_add_input_grad(s.t, d, dz.data(), X, B, C, L, gx);
 }
 
-Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
+Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv, int64_t runs) {
   QLOSS_CHECK(x.rank() == 3 && x.size(1) == bn.channels && conv.in_channels == bn.channels, "bn_relu_conv: input ",
               x.shape().str(), " for a BN of ", bn.channels, " channels and a conv ", conv.weight.shape().str());
   const int64_t B = x.size(0), C = x.size(1), L = x.size(2), Cout = conv.out_channels;
+  QLOSS_CHECK(runs >= 1 && L % runs == 0 && (runs == 1 || B == 1), "bn_relu_conv: ", runs,
+              " runs per row do not fit an input of shape ", x.shape().str());
   Tensor y = empty_like_shape({B, Cout, L});
   const float* bias = conv.bias.defined() ? conv.bias.data() : nullptr;
-  BnReluConvSaved saved{x, conv.weight, conv.bias, bn.weight, {}, B, C, L, Cout};
-  saved.t = bn_relu_conv_forward(x.data(), B, C, L, bn_layer(bn), conv.weight.data(), bias, Cout, y.data());
+  BnReluConvSaved saved{x, conv.weight, conv.bias, bn.weight, {}, B, C, L, Cout, runs};
+  saved.t = bn_relu_conv_forward(x.data(), B, C, L, runs, bn_layer(bn), conv.weight.data(), bias, Cout, y.data());
   std::vector<Tensor> inputs{x, conv.weight, bn.weight, bn.bias};
   if (conv.bias.defined()) inputs.push_back(conv.bias);
   record(y, Op::bn_relu_conv, inputs, [s = std::move(saved), beta = bn.bias](TensorImpl& out) {

@@ -14,7 +14,9 @@
 namespace qloss {
 
 // The fused op. Updates bn's running statistics and counter in training, as bn.forward does.
-Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv);
+// runs > 1 (B = 1): the L axis holds `runs` equal runs, one per shape — the decoder's (1, C, B M)
+// with runs = B — and the products and batch sums are formed per shape (nn/bn_kernels.h).
+Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv, int64_t runs = 1);
 
 // The same layer from the modules, conv.forward(relu(bn.forward(x))): the test oracle
 // (tests/nn/test_fused.cpp). Updates bn like the fused op.

@@ -16,6 +16,7 @@
 #include "core/ops.h"
 #include "core/parallel.h"
 #include "core/profile.h"
+#include "core/tree_sum.h"
 #include "nn/bn_kernels.h"
 
 namespace qloss {
@@ -181,7 +182,9 @@ static void edge_conv_forward(EdgeConvSaved& s, const float* feat, const float* 
       s.wcat[size_t((C + c) * D + d)] = w[c * 2 * D + D + d];
     }
   s.pq.resize(size_t(rows * 2 * C));
-  Gemm{.trans_b = true, .M = rows, .N = 2 * C, .K = D, .accumulate = false}.run(feat, s.wcat.data(), s.pq.data());
+  Gemm{.trans_b = true, .M = s.N, .N = 2 * C, .K = D, .batches = s.B, .stride_a = s.N * D, .stride_c = s.N * 2 * C,
+       .accumulate = false}
+      .run(feat, s.wcat.data(), s.pq.data());
   const float* PQ = s.pq.data();
   const int32_t* NB = s.nbr.data();
 
@@ -189,7 +192,7 @@ static void edge_conv_forward(EdgeConvSaved& s, const float* feat, const float* 
       bn, rows * k,
       [&] {  // Σ over edges of P_i + Q_j = k Σ_i P_i + Σ_j cnt_j Q_j: per point, no edge pass
         const double kk = double(k);
-        return channel_sums(rows, C, [&](int64_t r, double* acc) {
+        return channel_sums(s.B, s.N, C, [&](int64_t r, double* acc) {
           const float* p = PQ + r * 2 * C;
           const double nj = double(s.cnt[size_t(r)]);
           for (int64_t c = 0; c < C; ++c) acc[c] += kk * double(p[c]) + nj * double(p[C + c]);
@@ -197,7 +200,7 @@ static void edge_conv_forward(EdgeConvSaved& s, const float* feat, const float* 
       },
       [&](const std::vector<double>& mean) {
         std::vector<float> m(mean.begin(), mean.end());
-        return channel_sums(rows, C, [&](int64_t r, double* acc) {
+        return channel_sums(s.B, s.N, C, [&](int64_t r, double* acc) {
           edge_row_centred(PQ + r * 2 * C, neighbour_q(PQ, NB, r, k, C), k, m.data(), acc, C);
         });
       });
@@ -215,7 +218,7 @@ static void edge_conv_forward(EdgeConvSaved& s, const float* feat, const float* 
 // Backward, with g = dL/dh (B N, C) and H the forward's output; gradients accumulate, may be null.
 // At each row's argmax edge dv = g · leaky'(h); BN's coefficients from [Σ dv | Σ dv x̂]; then in
 // closed form from per-point sums (no per-edge gradient is stored), with dy_ij = k (dv_ij − mg − x̂_ij mgx):
-//   dP_r = Σ_j dy_rj,   dQ_j = Σ_{i: j ∈ N(i)} dy_ij,   d wcat = dpqᵀ f,   df = dpq wcat.
+//   dP_r = Σ_j dy_rj,   dQ_j = Σ_{i: j ∈ N(i)} dy_ij,   dW1 = dPᵀ f,   dW2 = (dQ − dP)ᵀ f,   df = dpq wcat.
 static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const float* H, float* gf, float* gw,
                                float* ggamma, float* gbeta) {
   const int64_t B = s.B, N = s.N, D = s.D, C = s.C, k = s.k, rows = s.rows;
@@ -230,7 +233,7 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
   std::vector<uint16_t> arg(size_t(rows * C));
   std::vector<float> dv(size_t(rows * C)), SQ(size_t(rows * C));
   uint16_t* A = arg.data();
-  const std::vector<double> sums = channel_sums(rows, 2 * C, [&](int64_t r, double* acc) {
+  const std::vector<double> sums = channel_sums(B, N, 2 * C, [&](int64_t r, double* acc) {
     const float *scale = t.scale.data(), *shift = t.shift.data();
     const float *p = PQ + r * 2 * C, *h = H + r * C;
     float* ystar = scratch(C);
@@ -282,18 +285,27 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
       }
     }
   });
-  if (gw) {  // d wcat = dpqᵀ f;  dW1 = d(W1 − W2),  dW2 = dW2' − d(W1 − W2)
-    std::vector<float> dw(size_t(2 * C * D));
-    Gemm{.trans_a = true, .M = 2 * C, .N = D, .K = rows, .accumulate = false}.run(dpq.data(), s.feat.data(),
-                                                                                 dw.data());
-    for (int64_t c = 0; c < C; ++c)
-      for (int64_t d = 0; d < D; ++d) {
-        const float da = dw[size_t(c * D + d)], db = dw[size_t((C + c) * D + d)];
-        gw[c * 2 * D + d] += da;
-        gw[c * 2 * D + D + d] += db - da;
+  if (gw) {
+    // W = [W1 | W2] with P = f (W1 − W2)ᵀ and Q = f W2ᵀ: dW1 = dPᵀ f and dW2 = (dQ − dP)ᵀ f. The
+    // difference is taken per row, before the sums over shapes, so each shape's product is formed
+    // alone and the shapes' products added in core/tree_sum.h's tree (a shard sums its own part).
+    std::vector<float> dqp(size_t(rows * C));  // dQ − dP
+    parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+      for (int64_t r = r0; r < r1; ++r) {
+        const float* d = dpq.data() + r * 2 * C;
+        for (int64_t c = 0; c < C; ++c) dqp[size_t(r * C + c)] = d[C + c] - d[c];
       }
+    });
+    Gemm{.trans_a = true, .M = C, .N = D, .K = N, .batches = B, .stride_a = N * 2 * C, .stride_b = N * D,
+         .sum_batches = true, .lda = 2 * C, .ldc = 2 * D}
+        .run(dpq.data(), s.feat.data(), gw);  // dW1 = dPᵀ f, columns [0, D) of W
+    Gemm{.trans_a = true, .M = C, .N = D, .K = N, .batches = B, .stride_a = N * C, .stride_b = N * D,
+         .sum_batches = true, .ldc = 2 * D}
+        .run(dqp.data(), s.feat.data(), gw + D);  // dW2, columns [D, 2D)
   }
-  if (gf) Gemm{.M = rows, .N = D, .K = 2 * C}.run(dpq.data(), s.wcat.data(), gf);  // df = dpq wcat
+  if (gf)  // df = dpq wcat
+    Gemm{.M = N, .N = D, .K = 2 * C, .batches = B, .stride_a = N * 2 * C, .stride_c = N * D}.run(dpq.data(),
+                                                                                             s.wcat.data(), gf);
 }
 
 Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn, float slope) {
@@ -355,17 +367,18 @@ static void conv_bn_lrelu_max_forward(HeadSaved& s, const float* x, const float*
   const int64_t B = s.B, N = s.N, D = s.D, C = s.C, rows = s.rows;
   const float slope = s.slope;
   std::vector<float> y(size_t(rows * C));
-  Gemm{.trans_b = true, .M = rows, .N = C, .K = D, .accumulate = false}.run(x, W, y.data());
+  Gemm{.trans_b = true, .M = N, .N = C, .K = D, .batches = B, .stride_a = N * D, .stride_c = N * C, .accumulate = false}
+      .run(x, W, y.data());
   const float* Y = y.data();
   s.t = bn_terms(
       bn, rows,
       [&] {
-        return channel_sums(rows, C, [&](int64_t r, double* acc) {
+        return channel_sums(s.B, s.N, C, [&](int64_t r, double* acc) {
           for (int64_t c = 0; c < C; ++c) acc[c] += Y[r * C + c];
         });
       },
       [&](const std::vector<double>& mean) {
-        return channel_sums(rows, C, [&](int64_t r, double* acc) {
+        return channel_sums(s.B, s.N, C, [&](int64_t r, double* acc) {
           for (int64_t c = 0; c < C; ++c) {
             const double d = Y[r * C + c] - mean[size_t(c)];
             acc[c] += d * d;
@@ -407,7 +420,7 @@ static void conv_bn_lrelu_max_backward(const HeadSaved& s, const float* g, float
   const BnTerms& t = s.t;
   const float *W = s.weight.data(), *X = s.x.data();
   const int32_t* A = s.arg.data();
-  std::vector<double> sums(size_t(2 * C), 0.0);
+  std::vector<double> sums(size_t(std::max<int64_t>(B, 1) * 2 * C), 0.0);  // per shape, then the tree
   std::vector<float> kd(size_t(B * C));  // dy at the argmax, less the dense terms: k_c g'_bc
   for (int64_t b = 0; b < B; ++b)
     for (int64_t c = 0; c < C; ++c) {
@@ -415,9 +428,11 @@ static void conv_bn_lrelu_max_backward(const HeadSaved& s, const float* g, float
       const float v = yv * t.scale[size_t(c)] + t.shift[size_t(c)];
       const float d = g[b * C + c] * (v > 0.0f ? 1.0f : slope);
       kd[size_t(b * C + c)] = d;
-      sums[size_t(c)] += d;
-      sums[size_t(C + c)] += double(d) * ((double(yv) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
+      sums[size_t(b * 2 * C + c)] = d;
+      sums[size_t(b * 2 * C + C + c)] = double(d) * ((double(yv) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
     }
+  tree_sum(sums.data(), B, 2 * C);
+  sums.resize(size_t(2 * C));
   const BnGrad bg = bn_grad(t, sums, s.gamma.data(), ggamma, gbeta);
   if (!gx && !gw) return;
   const bool dense = t.training;  // eval mode: α = β = 0, dy is the sparse part alone
@@ -431,13 +446,14 @@ static void conv_bn_lrelu_max_backward(const HeadSaved& s, const float* g, float
   // The dense terms (training only): x̄, the centred input and the D x D products.
   std::vector<float> xsumf, xc, WS, M, constant;
   if (dense) {
-    const std::vector<double> xsum = channel_sums(rows, D, [&](int64_t r, double* acc) {
+    std::vector<double> xsum = channel_sums(B, N, D, [&](int64_t r, double* acc) {
       for (int64_t d = 0; d < D; ++d) acc[d] += X[r * D + d];
     });
+    if (t.sharded) batch_comm().sum(xsum.data(), D);  // the whole batch's x̄: every shard centres on it
     std::vector<float> xbar(static_cast<size_t>(D));
     xsumf.resize(size_t(D));
     for (int64_t d = 0; d < D; ++d)
-      xbar[size_t(d)] = float(xsum[size_t(d)] / double(rows)), xsumf[size_t(d)] = float(xsum[size_t(d)]);
+      xbar[size_t(d)] = float(xsum[size_t(d)] / t.n), xsumf[size_t(d)] = float(xsum[size_t(d)]);
     xc.resize(size_t(rows * D));
     parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
       for (int64_t r = r0; r < r1; ++r)
@@ -446,8 +462,10 @@ static void conv_bn_lrelu_max_backward(const HeadSaved& s, const float* g, float
     if (gw) {  // WS = W S
       std::vector<float> S(size_t(D * D));
       WS.resize(size_t(C * D));
-      Gemm{.trans_a = true, .M = D, .N = D, .K = rows, .accumulate = false}.run(xc.data(), xc.data(),
-                                                                                  S.data());
+      Gemm{.trans_a = true, .M = D, .N = D, .K = N, .batches = B, .stride_a = N * D, .stride_b = N * D,
+           .sum_batches = true, .accumulate = false}
+          .run(xc.data(), xc.data(), S.data());
+      if (t.sharded) batch_comm().sum(S.data(), D * D);  // the whole batch's S
       Gemm{.M = C, .N = D, .K = D, .accumulate = false}.run(W, S.data(), WS.data());
     }
     if (gx) {  // M = Wᵀ diag(β) W, constant = αᵀ W
@@ -462,25 +480,42 @@ static void conv_bn_lrelu_max_backward(const HeadSaved& s, const float* g, float
       Gemm{.trans_a = true, .M = D, .N = D, .K = C, .accumulate = false}.run(W, WB.data(), M.data());
     }
   }
-  if (gw)
+  if (gw) {
+    // The sparse part Σ_b k g_bc x_(b, argmax): per shape, added in the shapes' tree (and sharded,
+    // across the ranks, so that rank 0 can add the whole batch's dW and the others nothing: see
+    // bn_grad); then dW_c = dense_c + sparse_c.
+    std::vector<float> sparse(size_t(C * D));
     parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
+      std::vector<float> parts(size_t(std::max<int64_t>(B, 1) * D));
       for (int64_t c = c0; c < c1; ++c) {
-        float* row = gw + c * D;
-        if (dense) {
-          const float* ws = WS.data() + c * D;
-          const float bc = betac[size_t(c)], ac = alpha[size_t(c)];
-          for (int64_t d = 0; d < D; ++d) row[d] += bc * ws[d] + ac * xsumf[size_t(d)];
-        }
         for (int64_t b = 0; b < B; ++b) {
           const float kv = kd[size_t(b * C + c)];
           const float* xr = X + (b * N + A[b * C + c]) * D;
-          for (int64_t d = 0; d < D; ++d) row[d] += kv * xr[d];
+          for (int64_t d = 0; d < D; ++d) parts[size_t(b * D + d)] = kv * xr[d];
         }
+        tree_sum(parts.data(), B, D);
+        std::copy(parts.begin(), parts.begin() + D, sparse.begin() + c * D);
       }
     });
+    if (t.sharded) batch_comm().sum(sparse.data(), C * D);
+    if (!t.sharded || batch_comm().rank() == 0)
+      parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
+        for (int64_t c = c0; c < c1; ++c) {
+          float* row = gw + c * D;
+          const float* sp = sparse.data() + c * D;
+          if (dense) {
+            const float* ws = WS.data() + c * D;
+            const float bc = betac[size_t(c)], ac = alpha[size_t(c)];
+            for (int64_t d = 0; d < D; ++d) row[d] += (bc * ws[d] + ac * xsumf[size_t(d)]) + sp[d];
+          } else {
+            for (int64_t d = 0; d < D; ++d) row[d] += sp[d];
+          }
+        }
+      });
+  }
   if (gx) {
     if (dense) {
-      Gemm{.M = rows, .N = D, .K = D}.run(xc.data(), M.data(), gx);
+      Gemm{.M = N, .N = D, .K = D, .batches = B, .stride_a = N * D, .stride_c = N * D}.run(xc.data(), M.data(), gx);
       parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
         for (int64_t r = r0; r < r1; ++r)
           for (int64_t d = 0; d < D; ++d) gx[r * D + d] += constant[size_t(d)];

@@ -5,13 +5,16 @@
 // Rng, so they follow PyTorch's distribution, not its exact values.
 #include "nn/layers.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/autograd.h"
 #include "core/error.h"
 #include "core/gemm.h"
 #include "core/ops.h"
 #include "core/parallel.h"
+#include "core/tree_sum.h"
 
 namespace qloss {
 
@@ -40,14 +43,20 @@ void Linear::reset_parameters(Rng& rng) {
 static Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
   const int64_t B = x.size(0), In = weight.size(1), Out = weight.size(0);
   Tensor y = empty_like_shape({B, Out});
-  Gemm{.trans_b = true, .M = B, .N = Out, .K = In, .accumulate = false}.run(x.data(), weight.data(), y.data());
+  // One product per shape (M = 1): a shape's row does not depend on the others in the batch.
+  Gemm{.trans_b = true, .M = 1, .N = Out, .K = In, .batches = B, .stride_a = In, .stride_c = Out, .accumulate = false}
+      .run(x.data(), weight.data(), y.data());
   if (bias.defined()) add_channel_bias(y.data(), bias.data(), B, Out, 1);  // y as (B, Out, 1)
   std::vector<Tensor> inputs{x, weight};
   if (bias.defined()) inputs.push_back(bias);
   record(y, Op::linear, inputs, [x, weight, bias, B, In, Out](TensorImpl& out) {
     const float* g = out.grad.data();
-    if (float* gx = grad_or_null(x)) Gemm{.M = B, .N = In, .K = Out}.run(g, weight.data(), gx);
-    if (float* gw = grad_or_null(weight)) Gemm{.trans_a = true, .M = Out, .N = In, .K = B}.run(g, x.data(), gw);
+    if (float* gx = grad_or_null(x))
+      Gemm{.M = 1, .N = In, .K = Out, .batches = B, .stride_a = Out, .stride_c = In}.run(g, weight.data(), gx);
+    if (float* gw = grad_or_null(weight))  // the shapes' outer products dy_b x_bᵀ in the tree
+      Gemm{.trans_a = true, .M = Out, .N = In, .K = 1, .batches = B, .stride_a = Out, .stride_b = In,
+           .sum_batches = true}
+          .run(g, x.data(), gw);
     if (float* gb = bias.defined() ? grad_or_null(bias) : nullptr) add_channel_sums(g, gb, B, Out, 1);
   });
   return y;
@@ -83,13 +92,19 @@ void add_channel_bias(float* y, const float* bias, int64_t B, int64_t C, int64_t
   });
 }
 
-void add_channel_sums(const float* g, float* sums, int64_t B, int64_t C, int64_t L) {
+void add_channel_sums(const float* g, float* sums, int64_t B, int64_t C, int64_t L, int64_t runs) {
+  const int64_t shapes = B * runs, Lr = L / runs;
   parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
+    std::vector<float> parts(size_t(std::max<int64_t>(shapes, 1)));
     for (int64_t c = c0; c < c1; ++c) {
-      double s = 0.0;
-      for (int64_t b = 0; b < B; ++b)
-        for (int64_t l = 0; l < L; ++l) s += g[(b * C + c) * L + l];
-      sums[c] += float(s);
+      for (int64_t j = 0; j < shapes; ++j) {
+        const float* row = g + ((j / runs) * C + c) * L + (j % runs) * Lr;
+        double s = 0.0;
+        for (int64_t l = 0; l < Lr; ++l) s += row[l];
+        parts[size_t(j)] = float(s);
+      }
+      tree_sum(parts.data(), shapes, 1);
+      if (shapes > 0) sums[c] += parts[0];
     }
   });
 }

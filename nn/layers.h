@@ -47,10 +47,12 @@ class Conv2d : public PointwiseConv {
       : PointwiseConv(in_channels, out_channels, bias, 2) {}
 };
 
-// For (B, C, L) channel-first data: y[b, c, l] += bias[c], and sums[c] += Σ_{b, l} g[b, c, l]
-// (in double, in (b, l) order) — the bias of a pointwise conv, forward and backward.
+// For (B, C, L) channel-first data: y[b, c, l] += bias[c], and sums[c] += Σ_{b, l} g[b, c, l] —
+// the bias of a pointwise conv, forward and backward. The sum is one float per shape (Σ over l in
+// double, in order, rounded once) added in core/tree_sum.h's tree; with runs > 1 the L axis holds
+// `runs` equal runs, one per shape (the decoder's (1, C, B M) with runs = B).
 void add_channel_bias(float* y, const float* bias, int64_t B, int64_t C, int64_t L);
-void add_channel_sums(const float* g, float* sums, int64_t B, int64_t C, int64_t L);
+void add_channel_sums(const float* g, float* sums, int64_t B, int64_t C, int64_t L, int64_t runs = 1);
 
 // Fill t with U(-bound, bound) from rng, in element order.
 void uniform_fill(Tensor& t, float bound, Rng& rng);

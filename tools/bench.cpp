@@ -29,7 +29,7 @@
 #include "core/profile.h"
 #include "core/rng.h"
 #include "losses/chamfer.h"
-#include "nn/batch_comm.h"
+#include "core/batch_comm.h"
 #include "nn/init.h"
 #include "tools/bench_step.h"
 #include "tools/cli.h"
@@ -298,12 +298,7 @@ static int step_mode(const StepOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
     LossValues v = train_step(model, opt, mine[size_t(i % 2)], uv, weights, Reduction::PaperSum, where, InjectNan::None,
                               std::nullopt, Update::InBackward, shard);
-    StepTiming s{seconds_since(t0), profile_read(), traffic_since(before)};
-    for (auto& [name, value] : v.terms) {  // the batch's loss, from the ranks' parts (after the timing)
-      double whole = value;
-      batch_comm().sum(&whole, 1);
-      value = float(whole);
-    }
+    StepTiming s{seconds_since(t0), profile_read(), traffic_since(before)};  // v: the whole batch's loss
     std::printf("%-7s %3lld  %8.3f s  ", i < o.warmup ? "warm-up" : "step", (long long)(i + 1), s.seconds);
     for (const auto& [name, value] : v.terms) std::printf(" %s %.5g", name.c_str(), value);
     std::printf("\n");

@@ -6,7 +6,7 @@
 #include "core/error.h"
 #include "core/io/folder_lock.h"
 #include "core/parallel.h"
-#include "nn/batch_comm.h"
+#include "core/batch_comm.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
 #include "tools/train/sample.h"

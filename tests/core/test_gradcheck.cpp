@@ -47,6 +47,8 @@ static const std::vector<GradRow>& rows() {
       {Op::sum, "sum_axis_keepdim", {{3, 4, 2}}, {A}, [](V x) { return sum(x[0], -1, true); }},
       {Op::mean, "mean", {{3, 4, 2}}, {A}, [](V x) { return mean(x[0]); }},
       {Op::mean, "mean_axis", {{3, 4, 2}}, {A}, [](V x) { return mean(x[0], 0); }},
+      {Op::batch_mean, "batch_mean", {{3, 4, 2}}, {A}, [](V x) { return batch_mean(x[0], 1.0); }},
+      {Op::batch_mean, "batch_mean_per_point", {{5, 7}}, {A}, [](V x) { return batch_mean(x[0], 7.0); }},
       {Op::max, "max_axis", {{3, 5, 4}}, {D}, [](V x) { return max(x[0], 1).values; }, 1e-2f},
       {Op::max, "max_last_keepdim", {{2, 3, 6}}, {D}, [](V x) { return max(x[0], -1, true).values; }, 1e-2f},
       {Op::reshape, "reshape", {{2, 6}}, {A}, [](V x) { return reshape(x[0], {3, -1}); }},

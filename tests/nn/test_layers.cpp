@@ -3,6 +3,9 @@
 // The layers' gradchecks are rows of test_gradcheck_nn.cpp.
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <vector>
+
 #include "core/autograd.h"
 #include "nn/adam.h"
 #include "nn/batchnorm.h"
@@ -13,28 +16,50 @@
 
 namespace qloss::test {
 
+// The two compute the same dot products in other orders (the op one product per shape, the
+// composition one for the batch), so each value is compared within 1e-5 of its terms' magnitudes —
+// Σ |a_k b_k|, the scale of a dot product's rounding — not of the value, which may cancel to ~0.
 TEST_CASE("Linear: the one-op forward equals its composition, with and without bias") {
   Rng rng(14, 0);
   for (bool with_bias : {true, false}) {
-    Linear lin(37, 300, with_bias);  // wider than one 256-column GEMM tile
+    const int64_t B = 5, In = 37, Out = 300;  // wider than one 256-column GEMM tile
+    Linear lin(In, Out, with_bias);
     init_parameters(lin, InitScheme::PyTorch, rng);
-    Tensor x1 = random_input({5, 37}, Domain::Any, rng), x2 = detach(x1).set_requires_grad(true);
+    Tensor x1 = random_input({B, In}, Domain::Any, rng), x2 = detach(x1).set_requires_grad(true);
     Tensor fused = lin.forward(x1);
     std::vector<float> R(size_t(fused.numel()));
     for (float& r : R) r = rng.normal();
     fused.backward(Tensor::from(fused.shape(), R));
     const std::vector<float> gw = lin.weight.grad(), gb = with_bias ? lin.bias.grad() : std::vector<float>{};
-    REQUIRE(gw.size() == 300 * 37);
-    REQUIRE(gb.size() == (with_bias ? 300u : 0u));
+    REQUIRE(gw.size() == size_t(Out * In));
+    REQUIRE(gb.size() == (with_bias ? size_t(Out) : 0u));
     lin.zero_grad();
     Tensor composed = lin.forward_composed(x2);
     composed.backward(Tensor::from(composed.shape(), R));
-    for (int64_t i = 0; i < fused.numel(); ++i)
-      REQUIRE(fused.data()[i] == doctest::Approx(composed.data()[i]).epsilon(1e-5).scale(1e-6));
-    for (int64_t i = 0; i < x1.numel(); ++i)
-      REQUIRE(x1.grad()[size_t(i)] == doctest::Approx(x2.grad()[size_t(i)]).epsilon(1e-5).scale(1e-6));
-    for (size_t i = 0; i < gw.size(); ++i) REQUIRE(gw[i] == doctest::Approx(lin.weight.grad()[i]).epsilon(1e-5).scale(1e-6));
-    for (size_t i = 0; i < gb.size(); ++i) REQUIRE(gb[i] == doctest::Approx(lin.bias.grad()[i]).epsilon(1e-5).scale(1e-6));
+    const float *x = x1.data(), *w = lin.weight.data();
+    auto close = [](float a, float b, double magnitude) { return std::abs(double(a) - double(b)) <= 1e-5 * magnitude; };
+    for (int64_t b = 0; b < B; ++b)
+      for (int64_t j = 0; j < Out; ++j) {  // y = x wᵀ + bias
+        double m = with_bias ? std::abs(double(lin.bias.data()[j])) : 0.0;
+        for (int64_t k = 0; k < In; ++k) m += std::abs(double(x[b * In + k]) * w[j * In + k]);
+        REQUIRE(close(fused.data()[b * Out + j], composed.data()[b * Out + j], m));
+      }
+    for (int64_t b = 0; b < B; ++b)
+      for (int64_t k = 0; k < In; ++k) {  // dx = R w
+        double m = 0.0;
+        for (int64_t j = 0; j < Out; ++j) m += std::abs(double(R[size_t(b * Out + j)]) * w[j * In + k]);
+        REQUIRE(close(x1.grad()[size_t(b * In + k)], x2.grad()[size_t(b * In + k)], m));
+      }
+    for (int64_t j = 0; j < Out; ++j) {
+      double mb = 0.0;
+      for (int64_t k = 0; k < In; ++k) {  // dw = Rᵀ x
+        double m = 0.0;
+        for (int64_t b = 0; b < B; ++b) m += std::abs(double(R[size_t(b * Out + j)]) * x[b * In + k]);
+        REQUIRE(close(gw[size_t(j * In + k)], lin.weight.grad()[size_t(j * In + k)], m));
+      }
+      for (int64_t b = 0; b < B; ++b) mb += std::abs(double(R[size_t(b * Out + j)]));
+      if (with_bias) REQUIRE(close(gb[size_t(j)], lin.bias.grad()[size_t(j)], mb));  // db = Σ_b R
+    }
   }
 }
 

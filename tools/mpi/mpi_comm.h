@@ -1,4 +1,4 @@
-// mpi_comm.h: the MPI communicator of qloss-mpi (nn/batch_comm.h's BatchComm over an MPI_Comm).
+// mpi_comm.h: the MPI communicator of qloss-mpi (core/batch_comm.h's BatchComm over an MPI_Comm).
 //
 // sum(values, n) is a deterministic allreduce: the buffer is cut into R slices, slice q =
 // [q n / R, (q + 1) n / R); an MPI_Alltoallv hands rank q slice q of every rank's buffer; rank q adds
@@ -23,7 +23,7 @@
 #include <deque>
 #include <vector>
 
-#include "nn/batch_comm.h"
+#include "core/batch_comm.h"
 
 namespace qloss {
 

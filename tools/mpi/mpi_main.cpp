@@ -2,7 +2,7 @@
 // mpirun or srun:
 //   mpirun -n R qloss-mpi train --data DIR --batch B ... --out RUN
 //   mpirun -n R qloss-mpi bench --preset lite --batch B ...
-// Each rank installs the MPI communicator (mpi_comm.h) as nn/batch_comm.h's batch_comm() and runs
+// Each rank installs the MPI communicator (mpi_comm.h) as core/batch_comm.h's batch_comm() and runs
 // the ordinary command, which then shards every batch over the ranks (tools/train/trainer.cpp,
 // tools/bench.cpp).
 //
@@ -40,10 +40,10 @@ void print_help() {
       "  mpirun -n R qloss-mpi bench --preset lite --batch B --threads T   (adds communication time, bytes)\n\n"
       "Each of the R ranks trains on its shard of every global batch of --batch B shapes (B a multiple\n"
       "of R), in the order and with the random draws of the single-process run; BatchNorm's statistics,\n"
-      "the loss and the gradients are summed over the ranks in a fixed order, so every rank makes the same\n"
-      "Adam update and runs are identical to themselves bit for bit. Against the single-process run\n"
-      "they differ by rounding only (sums split differently over the shards; README, \"Training on\n"
-      "several machines\"). Rank 0 writes RUN_DIR (checkpoints, metrics.csv, the progress line) and\n"
+      "the loss and the gradients are sums of per-shape partials in one fixed tree, which the ranks\n"
+      "finish across themselves, so every rank makes the same Adam update, and when R is a power of\n"
+      "two dividing every batch the run is byte-identical to the single-process run (checkpoints and\n"
+      "metrics.csv; README, \"Training on several machines\"). Rank 0 writes RUN_DIR (checkpoints, metrics.csv, the progress line) and\n"
       "evaluates the test split alone; DIR and RUN_DIR must be readable by every rank. Give each\n"
       "rank --threads T (e.g. cores per rank).\n\n"
       "Options:\n"

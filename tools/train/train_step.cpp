@@ -186,12 +186,7 @@ LossValues train_step(AutoEncoder& model, Adam& opt, const LossTargets& t, Rng& 
                       std::optional<Reduction> l1_reduction, Update update, const BatchShard& shard) {
   const bool sharded = shard.global > 0 && batch_comm().size() > 1;
   Tensor Y = model.forward(t.points, &uv, shard);                                  // forward
-  LossValues v = loss_step(Y, t, weights, reduction, where, l1_reduction, inject);  // loss
-  if (sharded) {  // this shard's part of the whole batch's mean
-    const float part = float(double(t.points.size(0)) / double(shard.global));
-    v.total = mul_scalar(v.total, part);
-    for (auto& term : v.terms) term.second *= part;
-  }
+  LossValues v = loss_step(Y, t, weights, reduction, where, l1_reduction, inject);  // loss: the whole batch's
   backward_step(model, opt, v.total, update, where, inject, sharded);  // backward
   update_step(model, opt, update, where, inject, sharded);             // update
   return v;

@@ -8,7 +8,7 @@
 #include "losses/combined.h"
 #include "nn/adam.h"
 #include "nn/autoencoder.h"
-#include "nn/batch_comm.h"
+#include "core/batch_comm.h"
 
 namespace qloss {
 
@@ -36,13 +36,12 @@ enum class Update { InBackward, AfterBackward };
 // values of the forward pass.
 //
 // Data-parallel (shard.global > 0, batch_comm() of R > 1 ranks: tools/mpi/): t is this rank's
-// shard of a global batch of shard.global shapes. Every reduction of the losses is a mean over the
-// batch, so the loss (and each returned term) is scaled by B / shard.global: the ranks' values and
-// gradients add up to the whole batch's. The parameters' gradients, once complete, are summed across
+// shard of a global batch of shard.global shapes. Every reduction of the losses is core's
+// batch_mean over the whole batch, so the loss values are the whole batch's on every rank and each
+// rank's gradients its shard's part. The parameters' gradients, once complete, are summed across
 // ranks in a fixed order before Adam uses them, so every rank makes the same update: in buckets of
 // about 4 MB in the order the backward sweep completes them, each sum started
 // (batch_comm().start_sum) as soon as its bucket is full and running while the sweep goes on.
-// The returned values are this rank's part; the caller adds them across ranks.
 LossValues train_step(AutoEncoder& model, Adam& opt, const LossTargets& t, Rng& uv, const LossWeights& weights,
                       Reduction reduction, const std::string& where, InjectNan inject = InjectNan::None,
                       std::optional<Reduction> l1_reduction = std::nullopt, Update update = Update::InBackward,

@@ -15,7 +15,7 @@
 #include "core/parallel.h"
 #include "core/io/file_bytes.h"
 #include "nn/adam.h"
-#include "nn/batch_comm.h"
+#include "core/batch_comm.h"
 #include "nn/checkpoint.h"
 #include "nn/init.h"
 #include "nn/update_bn.h"
@@ -238,7 +238,7 @@ std::vector<std::pair<std::string, double>> initial_loss_terms(const TrainConfig
   return out;
 }
 
-// Data-parallel training (nn/batch_comm.h, R ranks): rank r trains on shapes [lo, hi) of each
+// Data-parallel training (core/batch_comm.h, R ranks): rank r trains on shapes [lo, hi) of each
 // global batch of m shapes, lo = r m / R, hi = (r + 1) m / R — equal shards of B / R (B % R == 0),
 // and of a shorter last batch as even as they can be. Every rank needs at least one shape.
 struct Shard {
@@ -258,18 +258,12 @@ static void check_shards(const TrainConfig& c, const Data& d, int ranks) {
                      std::to_string(ranks) + " ranks; choose another --batch or fewer ranks");
 }
 
-// The ranks' loss values added across the ranks (nn/batch_comm.h) (each is its shard's part of the batch mean), and
-// whether any rank was asked to stop (Ctrl-C, --stop-after-steps): all stop at the same step.
-static bool combine_step(LossValues& v, bool stop) {
-  BatchComm& comm = batch_comm();
-  if (comm.size() == 1) return stop;
-  std::vector<double> all{double(v.total.item())};
-  for (const auto& term : v.terms) all.push_back(double(term.second));
-  all.push_back(stop ? 1.0 : 0.0);
-  comm.sum(all.data(), int64_t(all.size()));
-  v.total = Tensor::scalar(float(all[0]));
-  for (size_t i = 0; i < v.terms.size(); ++i) v.terms[i].second = float(all[i + 1]);
-  return all.back() > 0.0;
+// Whether any rank was asked to stop (Ctrl-C, --stop-after-steps): all stop at the same step. (The
+// loss values need no sum: every rank's are the whole batch's, core's batch_mean.)
+static bool any_rank_stops(bool stop) {
+  double flag = stop ? 1.0 : 0.0;
+  if (batch_comm().size() > 1) batch_comm().sum(&flag, 1);
+  return flag > 0.0;
 }
 
 int run_training(const TrainConfig& c, bool resume) {
@@ -350,7 +344,7 @@ int run_training(const TrainConfig& c, bool resume) {
       last = train_step(model, opt, t, uv, c.weights, c.reduction, where, inject ? c.inject_nan : InjectNan::None,
                         c.l1_reduction, Update::InBackward, shard);
       ++steps_here;
-      const bool stop = combine_step(last, g_interrupted || (c.stop_after_steps > 0 && steps_here >= c.stop_after_steps));
+      const bool stop = any_rank_stops(g_interrupted || (c.stop_after_steps > 0 && steps_here >= c.stop_after_steps));
       const float total = last.total.item();
       train_sums.add(last, total, end - first);
       if (writer)

@@ -1,5 +1,5 @@
 // batch_comm.cpp: the single-process communicator and the process-wide pointer.
-#include "nn/batch_comm.h"
+#include "core/batch_comm.h"
 
 namespace qloss {
 namespace {
