@@ -7,6 +7,9 @@
 #include <limits>
 #include <utility>
 #include <vector>
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -22,21 +25,44 @@ static constexpr int64_t kRows = 64;
 
 // Selection in one row, in two steps that give exactly the k smallest by (distance, index):
 //  1. A bound. The row, padded with +inf to whole groups of kLanes x kDepth, is cut into blocks
-//     (lane t of kDepth consecutive kLanes-wide vectors: vertical minima, which vectorise). The
-//     k blocks with the smallest minima hold k distinct points at or below the k-th smallest
-//     block minimum τ, so the true k-th distance is ≤ τ. For 2500 points, k = 20 and 80 blocks,
-//     only ~1 % of the row is ≤ τ.
-//  2. The points with distance ≤ τ (all in the blocks with minimum ≤ τ), sorted by (distance,
-//     index); the first k.
+//     (lane t of kDepth consecutive kLanes-wide vectors: vertical minima, which vectorise; they
+//     are taken in the same pass that writes the distances, distance_row). The k blocks with the
+//     smallest minima hold k distinct points at or below the k-th smallest block minimum τ, so
+//     the true k-th distance is ≤ τ. For 2500 points, k = 20 and 80 blocks, only ~1 % of the row
+//     is ≤ τ.
+//  2. The points with distance ≤ τ, found by one vector comparison per kLanes points
+//     (lanes_at_most), sorted by (distance, index); the first k.
 // A row with a NaN, or with fewer than k candidates, takes the plain one-pass insertion
 // (insert_select), the reference this must equal (tests/nn/test_model.cpp, "knn ...").
 static constexpr int64_t kLanes = 16, kDepth = 32, kGroup = kLanes * kDepth;
-// 8 floats as one value (GCC/Clang vector extension; one AVX register): the vertical minima,
-// which GCC 12 does not vectorise from a plain loop, two of them side by side. (A 16-float
-// value is one AVX-512 register but is spilled to the stack, lane by lane, on AVX2.)
+// kVec floats as one value (GCC/Clang vector extension; one register): the distances and their
+// vertical minima, which GCC 12 does not vectorise from a plain loop. A 16-float value is one
+// AVX-512 register but is spilled to the stack, lane by lane, on AVX2: there it is two 8-float
+// halves side by side.
+#if defined(__AVX512F__)
+static constexpr int64_t kVec = 16;
+#else
 static constexpr int64_t kVec = 8;
-static_assert(kLanes == 2 * kVec, "select_row's minima are two 8-float halves");
+#endif
+static constexpr int64_t kHalves = kLanes / kVec;
 using Lanes = float __attribute__((vector_size(kVec * sizeof(float))));
+using LaneBits = int32_t __attribute__((vector_size(kVec * sizeof(int32_t))));  // a comparison's lanes: 0 or −1
+
+// Bit l set when x[l] <= t, for the kLanes floats at x (NaN: not set).
+static uint32_t lanes_at_most(const float* x, float t) {
+#if defined(__AVX512F__)
+  return _mm512_cmp_ps_mask(_mm512_loadu_ps(x), _mm512_set1_ps(t), _CMP_LE_OQ);
+#elif defined(__AVX__)
+  const __m256 tt = _mm256_set1_ps(t);
+  const uint32_t lo = uint32_t(_mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(x), tt, _CMP_LE_OQ)));
+  const uint32_t hi = uint32_t(_mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(x + 8), tt, _CMP_LE_OQ)));
+  return lo | (hi << 8);
+#else
+  uint32_t bits = 0;
+  for (int64_t l = 0; l < kLanes; ++l) bits |= uint32_t(x[l] <= t) << l;
+  return bits;
+#endif
+}
 
 // One pass keeping the k best so far sorted by (distance, index): a later point enters only when
 // strictly closer than the current k-th, so equal distances keep the lower index.
@@ -84,50 +110,74 @@ static uint64_t candidate_key(float distance, int64_t j) {
   return (uint64_t(ordered_bits(distance)) << 32) | uint64_t(uint32_t(j));
 }
 
-// d: the row's N distances followed by +inf padding up to a multiple of kGroup.
-static void select_row(const float* d, int64_t N, int64_t k, bool bounded, RowSelect& s, int64_t* out) {
+// Row i's squared distances d[j] = s_i − 2 f_i·f_j + s_j for j < N (d's +inf padding up to a
+// multiple of kGroup is left alone) and, in the same pass, the kLanes block minima of each group
+// (see above). Returns false when a distance is NaN.
+static bool distance_row(const float* dot, float si, const float* sq, int64_t N, float* d, float* minima) {
+  const int64_t groups = (N + kGroup - 1) / kGroup;
+  const Lanes inf = Lanes{} + std::numeric_limits<float>::infinity();
+  LaneBits nan = {};
+  bool tail_nan = false;
+  for (int64_t g = 0; g < groups; ++g) {
+    Lanes m[kHalves];
+    for (Lanes& h : m) h = inf;
+    for (int64_t r = 0; r < kDepth; ++r) {
+      const int64_t j = g * kGroup + r * kLanes;
+      if (j >= N) break;  // the rest of the group is padding
+      if (j + kLanes > N)  // the last, part-filled vector: its distances one by one
+        for (int64_t l = j; l < N; ++l) {
+          d[l] = si - 2.0f * dot[l] + sq[l];
+          tail_nan |= d[l] != d[l];
+        }
+      for (int64_t h = 0; h < kHalves; ++h) {
+        Lanes x;
+        if (j + kLanes <= N) {  // the same arithmetic as the scalar line above, kVec lanes at once
+          Lanes t, s;
+          std::memcpy(&t, dot + j + h * kVec, sizeof t);
+          std::memcpy(&s, sq + j + h * kVec, sizeof s);
+          x = si - 2.0f * t + s;
+          std::memcpy(d + j + h * kVec, &x, sizeof x);
+          nan |= x != x;
+        } else {
+          std::memcpy(&x, d + j + h * kVec, sizeof x);
+        }
+        m[h] = x < m[h] ? x : m[h];
+      }
+    }
+    std::memcpy(minima + g * kLanes, m, sizeof m);
+  }
+  for (int64_t l = 0; l < kVec; ++l) tail_nan |= nan[l] != 0;
+  return !tail_nan;
+}
+
+// d: the row's N distances followed by +inf padding up to a multiple of kGroup; minima: its block
+// minima (distance_row).
+static void select_row(const float* d, const float* minima, int64_t N, int64_t k, bool bounded, RowSelect& s,
+                       int64_t* out) {
   const int64_t groups = (N + kGroup - 1) / kGroup, blocks = groups * kLanes;
   if (bounded && blocks >= k) {
-    s.minima.resize(size_t(blocks));
-    for (int64_t g = 0; g < groups; ++g) {
-      const float* v = d + g * kGroup;
-      Lanes m0, m1, x;  // the group's two halves, in registers
-      std::memcpy(&m0, v, sizeof x);
-      std::memcpy(&m1, v + kVec, sizeof x);
-      for (int64_t r = 1; r < kDepth; ++r) {
-        std::memcpy(&x, v + r * kLanes, sizeof x);
-        m0 = x < m0 ? x : m0;
-        std::memcpy(&x, v + r * kLanes + kVec, sizeof x);
-        m1 = x < m1 ? x : m1;
-      }
-      std::memcpy(s.minima.data() + g * kLanes, &m0, sizeof x);
-      std::memcpy(s.minima.data() + g * kLanes + kVec, &m1, sizeof x);
-    }
     // τ = the k-th smallest minimum: the smallest key T with k keys ≤ T, by bisection over the
     // 32-bit keys (32 branch-free counting passes over the minima, cheaper than a partial sort).
     s.keys.resize(size_t(blocks));
-    for (int64_t b = 0; b < blocks; ++b) s.keys[size_t(b)] = ordered_bits(s.minima[size_t(b)]);
-    uint64_t lo = 0, hi = 0xffffffffu;
+    for (int64_t b = 0; b < blocks; ++b) s.keys[size_t(b)] = ordered_bits(minima[b]);
+    const uint32_t* keys = s.keys.data();
+    uint32_t lo = 0, hi = 0xffffffffu;
     while (lo < hi) {
-      const uint32_t mid = uint32_t((lo + hi) / 2);
-      int64_t at_most = 0;
-      for (int64_t b = 0; b < blocks; ++b) at_most += s.keys[size_t(b)] <= mid;
+      const uint32_t mid = lo + (hi - lo) / 2;
+      int32_t at_most = 0;
+      for (int64_t b = 0; b < blocks; ++b) at_most += int32_t(keys[b] <= mid);
       if (at_most >= k)
         hi = mid;
       else
-        lo = uint64_t(mid) + 1;
+        lo = mid + 1;
     }
-    const float tau = from_ordered_bits(uint32_t(lo));
-    // Every point ≤ τ lies in a block whose minimum is ≤ τ: only those (about k) are read.
+    const float tau = from_ordered_bits(lo);
     s.candidates.clear();
-    for (int64_t blk = 0; blk < blocks; ++blk) {
-      if (!(s.minima[size_t(blk)] <= tau)) continue;
-      const int64_t first = (blk / kLanes) * kGroup + blk % kLanes;
-      for (int64_t r = 0; r < kDepth; ++r) {
-        const int64_t j = first + r * kLanes;
-        if (d[j] <= tau && j < N) s.candidates.push_back(candidate_key(d[j], j));
+    for (int64_t j = 0; j < N; j += kLanes)
+      for (uint32_t bits = lanes_at_most(d + j, tau); bits != 0; bits &= bits - 1) {
+        const int64_t at = j + __builtin_ctz(bits);
+        if (at < N) s.candidates.push_back(candidate_key(d[at], at));
       }
-    }
     if (int64_t(s.candidates.size()) >= k) {
       uint64_t* c = s.candidates.data();  // insertion sort: about k + 3 keys
       for (size_t i = 1; i < s.candidates.size(); ++i) {
@@ -163,6 +213,7 @@ Indices knn(const Tensor& feat, int64_t k, KnnSelect select) {
   parallel_for(B * blocks, 1, [&](int64_t begin, int64_t end) {
     RowMatrix dist;
     RowSelect selection;
+    selection.minima.resize(size_t(padded / kDepth));
     std::vector<float> row(size_t(padded), std::numeric_limits<float>::infinity());
     for (int64_t job = begin; job < end; ++job) {
       const int64_t b = job / blocks, i0 = (job % blocks) * kRows, rows = std::min(kRows, N - i0);
@@ -170,14 +221,8 @@ Indices knn(const Tensor& feat, int64_t k, KnnSelect select) {
       dist.noalias() = F.middleRows(i0, rows) * F.transpose();  // (rows, N) dot products
       const float* sqb = sq.data() + b * N;
       for (int64_t r = 0; r < rows; ++r) {
-        const float* dot = dist.data() + r * N;
-        const float si = sqb[i0 + r];
-        uint32_t nan = 0;
-        for (int64_t j = 0; j < N; ++j) {
-          row[size_t(j)] = si - 2.0f * dot[j] + sqb[j];
-          nan |= uint32_t(row[size_t(j)] != row[size_t(j)]);
-        }
-        select_row(row.data(), N, k, nan == 0 && select == KnnSelect::kBounded, selection,
+        const bool finite = distance_row(dist.data() + r * N, sqb[i0 + r], sqb, N, row.data(), selection.minima.data());
+        select_row(row.data(), selection.minima.data(), N, k, finite && select == KnnSelect::kBounded, selection,
                    out.data.data() + ((b * N) + i0 + r) * k);
       }
     }
