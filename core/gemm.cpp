@@ -1,49 +1,244 @@
-// gemm.cpp: the matrix-product kernel (Gemm::run, through Eigen Maps) and its naive reference
-// (gemm_reference), side by side; see gemm.h for the conventions.
+// gemm.cpp: the matrix-product kernel (Gemm::run: tiles, packing, a register-blocked micro-kernel)
+// and its naive reference (gemm_reference), side by side; see gemm.h for the conventions.
 //
-// Gemm::run cuts C into equal tiles of at most 128 x 256, fixed by the shape, one thread per tile,
-// so the floating-point result does not depend on the thread count. With sum_batches, each tile
-// holds every batch's product from zero and adds them in core/tree_sum.h's tree, so a run of
-// batches the tree splits off sums to the same bits as that run alone (data-parallel shards).
+// Gemm::run cuts C into equal tiles of at most 128 x 256, fixed by the shape, one thread per tile.
+// Inside a tile, every element of C is one chain of fused multiply-adds over k = 0, 1, ..., K − 1
+// in order, starting from 0 (or from C's old value when accumulating): c ← fma(a_ik, b_kj, c). No
+// step of that chain depends on where the element sits — its tile, its place in a register block,
+// the block's size, the thread — so a product over some of the rows or columns gives the same bits
+// as those rows or columns of the whole product, and the result does not depend on the thread
+// count. (Eigen's kernel, used before, rounded a column by its place in the tile; the data-parallel
+// identity of core/batch_comm.h then needed one product per shape.) fma is exactly rounded, so the
+// vector kernels (AVX-512, AVX2) and the scalar one give the same bits too.
+//
+// With sum_batches, each tile holds every batch's product from zero and adds them in
+// core/tree_sum.h's tree, so a run of batches the tree splits off sums to the same bits as that
+// run alone (data-parallel shards).
+//
+// The kernel, in the usual BLIS shape: for each block of kKc values of k, the tile's rows of op(A)
+// are packed kMr at a time (k-major: the kMr values of one k side by side), then for each panel of
+// kNr columns of op(B) (packed k-major too, kNr values per k), the micro-kernel runs every row
+// panel against it: kMr x kNr sums in registers, per k one broadcast of a_ik and kNr / lanes loads
+// of b_kj. A partial panel is zero-padded in the packed copy and masked (or copied) at C, so the
+// same instructions run for every element. Across k blocks the chain continues from C's stored
+// float, which is exactly the register's value, so the blocking changes no bit either.
 #include "core/gemm.h"
 
-#include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <vector>
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
 
 #include "core/parallel.h"
 #include "core/tree_sum.h"
 
 namespace qloss {
 
-using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-using Stride = Eigen::OuterStride<>;
-using ConstMap = Eigen::Map<const RowMatrix, 0, Stride>;
-using Map = Eigen::Map<RowMatrix, 0, Stride>;
-
 static constexpr int64_t kTileRows = 128, kTileCols = 256;
+
+// The vector of the micro-kernel: kLanes floats with load, store, broadcast and fma. kMr x kNr is
+// the register block: kMr rows of 2 vectors (AVX-512: 12 x 32, 24 of the 32 registers; AVX2:
+// 6 x 16, 12 of 16; scalar: 4 x 8).
+#if defined(__AVX512F__)
+using Vec = __m512;
+static constexpr int64_t kLanes = 16, kMr = 12;
+static Vec vload(const float* p) { return _mm512_loadu_ps(p); }
+static void vstore(float* p, Vec v) { _mm512_storeu_ps(p, v); }
+static Vec vbroadcast(float x) { return _mm512_set1_ps(x); }
+static Vec vzero() { return _mm512_setzero_ps(); }
+static Vec vfma(Vec a, Vec b, Vec c) { return _mm512_fmadd_ps(a, b, c); }
+#elif defined(__AVX2__) && defined(__FMA__)
+using Vec = __m256;
+static constexpr int64_t kLanes = 8, kMr = 6;
+static Vec vload(const float* p) { return _mm256_loadu_ps(p); }
+static void vstore(float* p, Vec v) { _mm256_storeu_ps(p, v); }
+static Vec vbroadcast(float x) { return _mm256_set1_ps(x); }
+static Vec vzero() { return _mm256_setzero_ps(); }
+static Vec vfma(Vec a, Vec b, Vec c) { return _mm256_fmadd_ps(a, b, c); }
+#else
+struct Vec {
+  float v[4];
+};
+static constexpr int64_t kLanes = 4, kMr = 4;
+static Vec vload(const float* p) { Vec r; std::memcpy(r.v, p, sizeof r.v); return r; }
+static void vstore(float* p, Vec v) { std::memcpy(p, v.v, sizeof v.v); }
+static Vec vbroadcast(float x) { return Vec{{x, x, x, x}}; }
+static Vec vzero() { return Vec{{0.0f, 0.0f, 0.0f, 0.0f}}; }
+static Vec vfma(Vec a, Vec b, Vec c) {
+  for (int l = 0; l < 4; ++l) c.v[l] = std::fma(a.v[l], b.v[l], c.v[l]);
+  return c;
+}
+#endif
+static constexpr int64_t kNr = 2 * kLanes, kKc = 256;
+
+// One operand as op(X): the stored row-major X (leading dimension ld), transposed when t is set.
+struct Operand {
+  const float* x;
+  int64_t ld;
+  bool t;
+};
+
+#if defined(__AVX__)
+// out[c ldo + r] = in[r ldi + c] for an 8 x 8 block (the usual unpack / shuffle / lane-permute).
+static void transpose8(const float* in, int64_t ldi, float* out, int64_t ldo) {
+  __m256 r[8], t[8];
+  for (int i = 0; i < 8; ++i) r[i] = _mm256_loadu_ps(in + i * ldi);
+  for (int i = 0; i < 8; i += 2) {
+    t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]);
+    t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
+  }
+  for (int i = 0; i < 8; i += 4) {
+    r[i] = _mm256_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(1, 0, 1, 0));
+    r[i + 1] = _mm256_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(3, 2, 3, 2));
+    r[i + 2] = _mm256_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(1, 0, 1, 0));
+    r[i + 3] = _mm256_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  }
+  for (int i = 0; i < 4; ++i) {
+    _mm256_storeu_ps(out + i * ldo, _mm256_permute2f128_ps(r[i], r[i + 4], 0x20));
+    _mm256_storeu_ps(out + (i + 4) * ldo, _mm256_permute2f128_ps(r[i], r[i + 4], 0x31));
+  }
+}
+#endif
+
+// out[c ldo + r] = in[r ldi + c] for r < rows, c < cols: by 8 x 8 blocks where the machine has
+// AVX, the rest one value at a time.
+static void transpose_into(const float* in, int64_t ldi, int64_t rows, int64_t cols, float* out, int64_t ldo) {
+  int64_t r = 0;
+#if defined(__AVX__)
+  for (; r + 8 <= rows; r += 8) {
+    int64_t c = 0;
+    for (; c + 8 <= cols; c += 8) transpose8(in + r * ldi + c, ldi, out + c * ldo + r, ldo);
+    for (; c < cols; ++c)
+      for (int64_t rr = r; rr < r + 8; ++rr) out[c * ldo + rr] = in[rr * ldi + c];
+  }
+#endif
+  for (; r < rows; ++r)
+    for (int64_t c = 0; c < cols; ++c) out[c * ldo + r] = in[r * ldi + c];
+}
+
+// Rows [i0, i0 + mr) of op(A) for k in [k0, k0 + kc), packed k-major: out[k kMr + i]. (Rows past
+// mr are never read: micro_rows runs mr rows.)
+static void pack_rows(const Operand& a, int64_t i0, int64_t mr, int64_t k0, int64_t kc, float* out) {
+  if (!a.t) return transpose_into(a.x + i0 * a.ld + k0, a.ld, mr, kc, out, kMr);
+  for (int64_t k = 0; k < kc; ++k) {  // op(A)'s row i is the stored column i: each k's values are contiguous
+    const float* src = a.x + (k0 + k) * a.ld + i0;
+    if (mr == kMr)
+      std::memcpy(out + k * kMr, src, sizeof(float) * kMr);
+    else
+      for (int64_t i = 0; i < mr; ++i) out[k * kMr + i] = src[i];
+  }
+}
+
+// Columns [j0, j0 + nr) of op(B) for k in [k0, k0 + kc), packed k-major: out[k kNr + j], columns
+// past nr zero (the kernel computes them, and they are dropped).
+static void pack_cols(const Operand& b, int64_t j0, int64_t nr, int64_t k0, int64_t kc, float* out) {
+  if (!b.t) {  // each k's columns are contiguous in the stored row k
+    for (int64_t k = 0; k < kc; ++k) {
+      const float* src = b.x + (k0 + k) * b.ld + j0;
+      float* dst = out + k * kNr;
+      if (nr == kNr) {
+        vstore(dst, vload(src));
+        vstore(dst + kLanes, vload(src + kLanes));
+        continue;
+      }
+      for (int64_t j = 0; j < kNr; ++j) dst[j] = j < nr ? src[j] : 0.0f;
+    }
+    return;
+  }
+  transpose_into(b.x + j0 * b.ld + k0, b.ld, nr, kc, out, kNr);  // op(B)'s column j is the stored row j
+  if (nr < kNr)
+    for (int64_t k = 0; k < kc; ++k)
+      for (int64_t j = nr; j < kNr; ++j) out[k * kNr + j] = 0.0f;
+}
+
+// The R x kNr register block: c (ldc apart, nr ≤ kNr valid columns) ← its chain continued over
+// kc values of k from the packed panels (from zero when !load). A partial block goes through a
+// kNr-wide copy so that the same vector instructions run.
+template <int R>
+static void micro_kernel(int64_t kc, const float* ap, const float* bp, float* c, int64_t ldc, int64_t nr, bool load) {
+  float edge[R * kNr];
+  float* out = c;
+  int64_t ld = ldc;
+  if (nr < kNr) {  // stage a partial block in a full-width copy
+    out = edge, ld = kNr;
+    for (int i = 0; i < R; ++i) {
+      if (load) std::memcpy(edge + i * kNr, c + i * ldc, size_t(nr) * sizeof(float));
+      std::fill(edge + i * kNr + (load ? nr : 0), edge + (i + 1) * kNr, 0.0f);
+    }
+  }
+  Vec acc[R][2];
+#pragma GCC unroll 16
+  for (int i = 0; i < R; ++i) {
+    acc[i][0] = load ? vload(out + i * ld) : vzero();
+    acc[i][1] = load ? vload(out + i * ld + kLanes) : vzero();
+  }
+  for (int64_t k = 0; k < kc; ++k) {
+    const Vec b0 = vload(bp + k * kNr), b1 = vload(bp + k * kNr + kLanes);
+#pragma GCC unroll 16
+    for (int i = 0; i < R; ++i) {
+      const Vec a = vbroadcast(ap[k * kMr + i]);
+      acc[i][0] = vfma(a, b0, acc[i][0]);
+      acc[i][1] = vfma(a, b1, acc[i][1]);
+    }
+  }
+#pragma GCC unroll 16
+  for (int i = 0; i < R; ++i) {
+    vstore(out + i * ld, acc[i][0]);
+    vstore(out + i * ld + kLanes, acc[i][1]);
+  }
+  if (nr < kNr)
+    for (int i = 0; i < R; ++i) std::memcpy(c + i * ldc, edge + i * kNr, size_t(nr) * sizeof(float));
+}
+
+// The micro-kernel for mr ≤ kMr rows: one instantiation per row count, so each keeps its block in
+// registers.
+template <int R = kMr>
+static void micro_rows(int64_t mr, int64_t kc, const float* ap, const float* bp, float* c, int64_t ldc, int64_t nr,
+                       bool load) {
+  if constexpr (R > 1)
+    if (mr < R) return micro_rows<R - 1>(mr, kc, ap, bp, c, ldc, nr, load);
+  micro_kernel<R>(kc, ap, bp, c, ldc, nr, load);
+}
+
+// The tile C[i0 .. i0 + mi, j0 .. j0 + nj] (+)= op(A) op(B) over K, c pointing at its first element.
+static void tile_product(const Operand& a, const Operand& b, int64_t i0, int64_t j0, int64_t mi, int64_t nj, int64_t K,
+                         bool accumulate, float* c, int64_t ldc) {
+  if (K == 0) {
+    if (!accumulate)
+      for (int64_t i = 0; i < mi; ++i) std::fill(c + i * ldc, c + i * ldc + nj, 0.0f);
+    return;
+  }
+  thread_local std::vector<float> rows, cols;  // the packed panels, reused across calls
+  const int64_t row_panels = (mi + kMr - 1) / kMr, col_panels = (nj + kNr - 1) / kNr;
+  rows.resize(size_t(row_panels * kMr * kKc));
+  cols.resize(size_t(kNr * kKc));
+  for (int64_t k0 = 0; k0 < K; k0 += kKc) {
+    const int64_t kc = std::min(kKc, K - k0);
+    const bool load = accumulate || k0 > 0;
+    for (int64_t p = 0; p < row_panels; ++p)
+      pack_rows(a, i0 + p * kMr, std::min(kMr, mi - p * kMr), k0, kc, rows.data() + p * kMr * kc);
+    for (int64_t q = 0; q < col_panels; ++q) {
+      const int64_t nr = std::min(kNr, nj - q * kNr);
+      pack_cols(b, j0 + q * kNr, nr, k0, kc, cols.data());
+      for (int64_t p = 0; p < row_panels; ++p)
+        micro_rows(std::min(kMr, mi - p * kMr), kc, rows.data() + p * kMr * kc, cols.data(), c + p * kMr * ldc + q * kNr,
+                   ldc, nr, load);
+    }
+  }
+}
 
 void Gemm::run(const float* A, const float* B, float* C) const {
   if (M <= 0 || N <= 0) return;
-  const int64_t ra = trans_a ? K : M, ca = trans_a ? M : K, rb = trans_b ? N : K, cb = trans_b ? K : N;
+  const int64_t ca = trans_a ? M : K, cb = trans_b ? K : N;
   const int64_t la = lda ? lda : ca, lb = ldb ? ldb : cb, lc = ldc ? ldc : N;
   const int64_t tm = (M + kTileRows - 1) / kTileRows, tn = (N + kTileCols - 1) / kTileCols;
   // Equal tiles for the shape (513 rows: 5 of 103, not 4 of 128 and one of 1), so that the threads
   // get equal work; widths a multiple of 16 floats. Set by (M, N) alone, never the thread count.
   const int64_t th = (M + tm - 1) / tm, tw = std::min(kTileCols, ((N + tn - 1) / tn + 15) / 16 * 16);
   const int64_t tiles = tm * tn, jobs = sum_batches ? tiles : tiles * batches;
-  // One product of batch b into the mi x nj block `out` (which it adds to).
-  auto product = [&](int64_t b, int64_t i0, int64_t j0, int64_t mi, int64_t nj, auto&& out) {
-    const ConstMap a(A + b * stride_a, ra, ca, Stride(la)), bb(B + b * stride_b, rb, cb, Stride(lb));
-    if (!trans_a && !trans_b)
-      out.noalias() += a.middleRows(i0, mi) * bb.middleCols(j0, nj);
-    else if (trans_a && !trans_b)
-      out.noalias() += a.middleCols(i0, mi).transpose() * bb.middleCols(j0, nj);
-    else if (!trans_a && trans_b)
-      out.noalias() += a.middleRows(i0, mi) * bb.middleRows(j0, nj).transpose();
-    else
-      out.noalias() += a.middleCols(i0, mi).transpose() * bb.middleRows(j0, nj).transpose();
-  };
   const bool tree = sum_batches && batches > 1 && K > 0;
   parallel_for(jobs, 1, [&](int64_t begin, int64_t end) {
     for (int64_t job = begin; job < end; ++job) {
@@ -52,22 +247,28 @@ void Gemm::run(const float* A, const float* B, float* C) const {
       const int64_t i0 = (tile / tn) * th, j0 = (tile % tn) * tw;
       const int64_t mi = std::min(th, M - i0), nj = std::min(tw, N - j0);
       if (mi <= 0 || nj <= 0) continue;  // rounding the width up can leave the last column of tiles empty
+      auto operands = [&](int64_t b) {
+        return std::pair{Operand{A + b * stride_a, la, trans_a}, Operand{B + b * stride_b, lb, trans_b}};
+      };
       if (tree) {  // each batch's product from zero, added in core/tree_sum.h's tree, then into C
         thread_local std::vector<float> parts;
-        parts.assign(size_t(batches * mi * nj), 0.0f);
-        for (int64_t b = 0; b < batches; ++b)
-          product(b, i0, j0, mi, nj, Map(parts.data() + b * mi * nj, mi, nj, Stride(nj)));
+        parts.resize(size_t(batches * mi * nj));
+        for (int64_t b = 0; b < batches; ++b) {
+          const auto [a, bb] = operands(b);
+          tile_product(a, bb, i0, j0, mi, nj, K, false, parts.data() + b * mi * nj, nj);
+        }
         tree_sum(parts.data(), batches, mi * nj);
-        auto block = Map(C, M, N, Stride(lc)).block(i0, j0, mi, nj);
-        const Map total(parts.data(), mi, nj, Stride(nj));
-        if (accumulate) block += total; else block = total;
+        for (int64_t i = 0; i < mi; ++i) {
+          float* row = C + (i0 + i) * lc + j0;
+          const float* total = parts.data() + i * nj;
+          for (int64_t j = 0; j < nj; ++j) row[j] = accumulate ? row[j] + total[j] : total[j];
+        }
         continue;
       }
       for (int64_t b = first; b < last; ++b) {
-        Map c(C + (sum_batches ? 0 : b * stride_c), M, N, Stride(lc));
-        auto block = c.block(i0, j0, mi, nj);
-        if (!accumulate && b == first) block.setZero();
-        if (K > 0) product(b, i0, j0, mi, nj, block);
+        const auto [a, bb] = operands(b);
+        float* c = C + (sum_batches ? 0 : b * stride_c) + i0 * lc + j0;
+        tile_product(a, bb, i0, j0, mi, nj, K, accumulate || (sum_batches && b > first), c, lc);
       }
     }
   });

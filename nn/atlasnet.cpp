@@ -41,9 +41,9 @@ static void patch_input_forward(const PatchInputSaved& s, float* H) {
   const int64_t B = s.B, L = s.L, P = s.P, C = s.C, Cin = s.Cin, M = s.M;
   const float *W = s.weight.data(), *U = s.uv.data();
   std::vector<float> zc(size_t(B * C));  // z_b W_zᵀ (+ bias)
-  Gemm{.trans_b = true, .M = 1, .N = C, .K = L, .batches = B, .stride_a = L, .stride_c = C, .ldb = Cin,
-       .accumulate = false}
-      .run(s.z.data(), W + 2, zc.data());  // one product per shape (core/batch_comm.h's shards)
+  // One product, a row per shape: a row's bits do not depend on the other rows (core/gemm.h), so a
+  // shard of the batch gets its shapes' rows exactly (core/batch_comm.h).
+  Gemm{.trans_b = true, .M = B, .N = C, .K = L, .ldb = Cin, .accumulate = false}.run(s.z.data(), W + 2, zc.data());
   const float* bias = s.bias.defined() ? s.bias.data() : nullptr;
   parallel_for(C, 16, [&](int64_t c0, int64_t c1) {
     for (int64_t c = c0; c < c1; ++c)
@@ -84,7 +84,7 @@ static void patch_input_backward(const PatchInputSaved& sv, const float* g, floa
     Gemm{.trans_a = true, .M = C, .N = L, .K = 1, .batches = B, .stride_a = C, .stride_b = L, .sum_batches = true,
          .ldc = Cin}
         .run(s.data(), sv.z.data(), gw + 2);
-  if (gz) Gemm{.M = 1, .N = L, .K = C, .batches = B, .stride_a = C, .stride_c = L, .ldb = Cin}.run(s.data(), W + 2, gz);
+  if (gz) Gemm{.M = B, .N = L, .K = C, .ldb = Cin}.run(s.data(), W + 2, gz);  // a row per shape, as the forward
   if (guv)
     for (int64_t t = 0; t < 2; ++t)
       for (int64_t c = 0; c < C; ++c)

@@ -20,9 +20,10 @@ struct BnReluConvSaved {
   int64_t B, C, L, Cout, runs;
 };
 
-// The products of a layer, one per shape: with runs = 1 one per b; with runs > 1 (B = 1) one per
-// run of L / runs columns, in place through the leading dimension. So a shape's values never
-// depend on which other shapes share the batch (data-parallel shards, core/batch_comm.h).
+// The weight gradient's products, a sum over columns, one per shape: with runs = 1 one per b; with
+// runs > 1 (B = 1) one per run of L / runs columns, in place through the leading dimension; they
+// are added in core/tree_sum.h's tree. So a shape's terms never depend on which other shapes share
+// the batch (data-parallel shards, core/batch_comm.h).
 static Gemm per_shape(Gemm g, int64_t B, int64_t L, int64_t runs, int64_t rows_a, int64_t rows_b, int64_t rows_c) {
   if (runs == 1) {
     g.batches = B;
@@ -53,6 +54,15 @@ static void activate(const float* x, const BnTerms& t, int64_t B, int64_t C, int
 
 // Forward: the BN terms of x (per channel, lane sums in double; one thread per channel), then
 // a = ReLU(BN(x)) and y = W a_b + bias per shape b. a is dropped: only x is kept.
+// A product W · X_b over each shape's L columns (X_b: rows_b rows, Y_b: rows_c rows), with W shared:
+// one per shape, or one over all columns when B = 1 — the runs' columns as one matrix, since an
+// element's bits do not depend on which columns share its product (core/gemm.h).
+static Gemm columns(Gemm g, int64_t B, int64_t L, int64_t rows_b, int64_t rows_c) {
+  g.batches = B;
+  g.stride_b = rows_b * L, g.stride_c = rows_c * L;
+  return g;
+}
+
 static BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_t L, int64_t runs, const BnLayer& bn,
                                     const float* W, const float* bias, int64_t Cout, float* y) {
   const int64_t Lr = L / runs;
@@ -76,7 +86,7 @@ static BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_
       });
   std::vector<float> a(size_t(B * C * L));
   activate(x, t, B, C, L, a.data());
-  per_shape({.M = Cout, .N = Lr, .K = C, .accumulate = false}, B, L, runs, 0, C, Cout).run(W, a.data(), y);
+  columns({.M = Cout, .N = L, .K = C, .accumulate = false}, B, L, C, Cout).run(W, a.data(), y);
   if (bias) add_channel_bias(y, bias, B, Cout, L);
   return t;
 }
@@ -100,8 +110,7 @@ static void bn_relu_conv_backward(const BnReluConvSaved& s, const float* g, floa
   if (!gx && !ggamma && !gbeta) return;
   // dz = (Wᵀ g) · [a > 0] in its own buffer, masked in the pass that sums [Σ dz | Σ dz x̂].
   std::vector<float> dz(size_t(B * C * L));
-  per_shape({.trans_a = true, .M = C, .N = Lr, .K = Cout, .accumulate = false}, B, L, runs, 0, Cout, C)
-      .run(s.weight.data(), g, dz.data());
+  columns({.trans_a = true, .M = C, .N = L, .K = Cout, .accumulate = false}, B, L, Cout, C).run(s.weight.data(), g, dz.data());
   std::vector<double> sums(size_t(2 * C), 0.0);
   parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
     for (int64_t c = c0; c < c1; ++c) {

@@ -1,7 +1,6 @@
-// knn.cpp: blocked distance rows by GEMM, then a bounded selection of the k closest per row.
+// knn.cpp: blocked distance rows by GEMM (core/gemm.h), then a bounded selection of the k closest per row.
 #include "nn/knn.h"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <cstring>
 #include <limits>
@@ -12,16 +11,15 @@
 #endif
 
 #include "core/error.h"
+#include "core/gemm.h"
 #include "core/parallel.h"
 #include "core/profile.h"
 
 namespace qloss {
 
-using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
 // Rows are processed kRows at a time: one (kRows x N) block of distances per job, so memory is
 // O(threads * kRows * N) instead of O(B * N * N), and blocks are fixed whatever the thread count.
-static constexpr int64_t kRows = 64;
+static constexpr int64_t kRows = 48;
 
 // Selection in one row, in two steps that give exactly the k smallest by (distance, index):
 //  1. A bound. The row, padded with +inf to whole groups of kLanes x kDepth, is cut into blocks
@@ -209,16 +207,26 @@ Indices knn(const Tensor& feat, int64_t k, KnnSelect select) {
     for (int64_t d = 0; d < D; ++d) s += f[d] * f[d];
     sq[size_t(i)] = s;
   }
+  // Each shape's features transposed, (D, N): the right operand of its distance products, so that
+  // the kernel reads its columns in place.
+  std::vector<float> ft(size_t(B * D * N));
+  parallel_for(B * D, 1, [&](int64_t r0, int64_t r1) {
+    for (int64_t r = r0; r < r1; ++r) {
+      const int64_t b = r / D, d = r % D;
+      for (int64_t j = 0; j < N; ++j) ft[size_t(r * N + j)] = feat.data()[(b * N + j) * D + d];
+    }
+  });
   const int64_t blocks = (N + kRows - 1) / kRows, padded = (N + kGroup - 1) / kGroup * kGroup;
   parallel_for(B * blocks, 1, [&](int64_t begin, int64_t end) {
-    RowMatrix dist;
+    std::vector<float> dist(size_t(kRows * N));
     RowSelect selection;
     selection.minima.resize(size_t(padded / kDepth));
     std::vector<float> row(size_t(padded), std::numeric_limits<float>::infinity());
     for (int64_t job = begin; job < end; ++job) {
       const int64_t b = job / blocks, i0 = (job % blocks) * kRows, rows = std::min(kRows, N - i0);
-      Eigen::Map<const RowMatrix> F(feat.data() + b * N * D, N, D);
-      dist.noalias() = F.middleRows(i0, rows) * F.transpose();  // (rows, N) dot products
+      // (rows, N) dot products f_i · f_j (inside this job: the nested loop of Gemm::run is serial)
+      Gemm{.M = rows, .N = N, .K = D, .accumulate = false}.run(feat.data() + (b * N + i0) * D, ft.data() + b * D * N,
+                                                               dist.data());
       const float* sqb = sq.data() + b * N;
       for (int64_t r = 0; r < rows; ++r) {
         const bool finite = distance_row(dist.data() + r * N, sqb[i0 + r], sqb, N, row.data(), selection.minima.data());

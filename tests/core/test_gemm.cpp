@@ -61,6 +61,9 @@ static std::vector<Gemm> cases() {
           for (const bool tb : {false, true}) out.push_back({.trans_a = ta, .trans_b = tb, .M = M, .N = N, .K = K});
   // Accumulate off: C's old values are ignored.
   out.push_back({.trans_b = true, .M = 129, .N = 257, .K = 9, .accumulate = false});
+  // K over several of the kernel's blocks of k (256), with a remainder, and every transpose.
+  for (const bool ta : {false, true})
+    for (const bool tb : {false, true}) out.push_back({.trans_a = ta, .trans_b = tb, .M = 29, .N = 45, .K = 600});
   // Leading dimensions: blocks of wider matrices, used in place (patch_input's W + 2).
   out.push_back({.M = 6, .N = 5, .K = 4, .lda = 7, .ldb = 9, .ldc = 8});
   out.push_back({.trans_a = true, .trans_b = true, .M = 3, .N = 11, .K = 6, .lda = 5, .ldb = 10, .ldc = 12});
@@ -87,6 +90,51 @@ TEST_CASE("gemm: Gemm::run equals the naive reference, at 1 and 2 threads bit fo
     ++seed;
   }
   set_num_threads(before);
+}
+
+// Element (i, j) as gemm.h defines it: one fma chain over k in order, from C's old value when
+// accumulating, else from 0.
+static float fma_chain(const Gemm& g, const float* A, const float* B, float c_old, int64_t i, int64_t j) {
+  const int64_t la = g.lda ? g.lda : (g.trans_a ? g.M : g.K), lb = g.ldb ? g.ldb : (g.trans_b ? g.K : g.N);
+  float c = g.accumulate ? c_old : 0.0f;
+  for (int64_t k = 0; k < g.K; ++k)
+    c = std::fma(g.trans_a ? A[k * la + i] : A[i * la + k], g.trans_b ? B[j * lb + k] : B[k * lb + j], c);
+  return c;
+}
+
+TEST_CASE("gemm: each element is the fma chain over k in order, whatever its place: a block alone gives its bits") {
+  // 150 x 300 spans 2 x 2 tiles and partial register blocks; K = 600 three blocks of k. Every
+  // element equals the chain computed alone, so rows or columns taken as their own product give
+  // the same bits as in the whole product (what lets one product span a batch's shapes).
+  const int64_t M = 150, N = 300, K = 600;
+  Rng rng(9, 1);
+  for (const bool ta : {false, true})
+    for (const bool tb : {false, true})
+      for (const bool acc : {false, true}) {
+        CAPTURE(ta);
+        CAPTURE(tb);
+        CAPTURE(acc);
+        const std::vector<float> A = uniform_values(M * K, rng), B = uniform_values(K * N, rng),
+                                 C0 = uniform_values(M * N, rng);
+        const Gemm g{.trans_a = ta, .trans_b = tb, .M = M, .N = N, .K = K, .accumulate = acc};
+        std::vector<float> whole = C0;
+        g.run(A.data(), B.data(), whole.data());
+        int64_t wrong = 0;
+        for (int64_t i = 0; i < M; ++i)
+          for (int64_t j = 0; j < N; ++j)
+            wrong += whole[size_t(i * N + j)] != fma_chain(g, A.data(), B.data(), C0[size_t(i * N + j)], i, j);
+        CHECK(wrong == 0);
+        // Rows [37, 50) and columns [101, 140) as a product of their own, in place through the
+        // leading dimensions.
+        const int64_t r0 = 37, rows = 13, c0 = 101, cols = 39;
+        Gemm part = g;
+        part.M = rows, part.N = cols, part.lda = ta ? M : K, part.ldb = tb ? K : N, part.ldc = N;
+        std::vector<float> block = C0;
+        part.run(A.data() + (ta ? r0 : r0 * K), B.data() + (tb ? c0 * K : c0), block.data() + r0 * N + c0);
+        for (int64_t i = r0; i < r0 + rows; ++i)
+          for (int64_t j = c0; j < c0 + cols; ++j) wrong += block[size_t(i * N + j)] != whole[size_t(i * N + j)];
+        CHECK(wrong == 0);
+      }
 }
 
 TEST_CASE("gemm: summed batches add in the tree, so a shard's sums combine to the whole batch's bits") {
