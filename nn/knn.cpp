@@ -19,6 +19,8 @@ namespace qloss {
 
 // Rows are processed kRows at a time: one (kRows x N) block of distances per job, so memory is
 // O(threads * kRows * N) instead of O(B * N * N), and blocks are fixed whatever the thread count.
+// 48: a multiple of core/gemm.cpp's register block (12 rows with AVX-512, 6 with AVX2); 64 rows
+// left a 4-row remainder and measured slower.
 static constexpr int64_t kRows = 48;
 
 // Selection in one row, in two steps that give exactly the k smallest by (distance, index):
