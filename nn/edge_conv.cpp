@@ -182,9 +182,7 @@ static void edge_conv_forward(EdgeConvSaved& s, const float* feat, const float* 
       s.wcat[size_t((C + c) * D + d)] = w[c * 2 * D + D + d];
     }
   s.pq.resize(size_t(rows * 2 * C));
-  Gemm{.trans_b = true, .M = s.N, .N = 2 * C, .K = D, .batches = s.B, .stride_a = s.N * D, .stride_c = s.N * 2 * C,
-       .accumulate = false}
-      .run(feat, s.wcat.data(), s.pq.data());
+  Gemm{.trans_b = true, .M = rows, .N = 2 * C, .K = D, .accumulate = false}.run(feat, s.wcat.data(), s.pq.data());
   const float* PQ = s.pq.data();
   const int32_t* NB = s.nbr.data();
 
@@ -303,9 +301,7 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
          .sum_batches = true, .ldc = 2 * D}
         .run(dqp.data(), s.feat.data(), gw + D);  // dW2, columns [D, 2D)
   }
-  if (gf)  // df = dpq wcat
-    Gemm{.M = N, .N = D, .K = 2 * C, .batches = B, .stride_a = N * 2 * C, .stride_c = N * D}.run(dpq.data(),
-                                                                                             s.wcat.data(), gf);
+  if (gf) Gemm{.M = rows, .N = D, .K = 2 * C}.run(dpq.data(), s.wcat.data(), gf);  // df = dpq wcat
 }
 
 Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn, float slope) {
@@ -367,8 +363,7 @@ static void conv_bn_lrelu_max_forward(HeadSaved& s, const float* x, const float*
   const int64_t B = s.B, N = s.N, D = s.D, C = s.C, rows = s.rows;
   const float slope = s.slope;
   std::vector<float> y(size_t(rows * C));
-  Gemm{.trans_b = true, .M = N, .N = C, .K = D, .batches = B, .stride_a = N * D, .stride_c = N * C, .accumulate = false}
-      .run(x, W, y.data());
+  Gemm{.trans_b = true, .M = rows, .N = C, .K = D, .accumulate = false}.run(x, W, y.data());
   const float* Y = y.data();
   s.t = bn_terms(
       bn, rows,
@@ -515,7 +510,7 @@ static void conv_bn_lrelu_max_backward(const HeadSaved& s, const float* g, float
   }
   if (gx) {
     if (dense) {
-      Gemm{.M = N, .N = D, .K = D, .batches = B, .stride_a = N * D, .stride_c = N * D}.run(xc.data(), M.data(), gx);
+      Gemm{.M = rows, .N = D, .K = D}.run(xc.data(), M.data(), gx);
       parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
         for (int64_t r = r0; r < r1; ++r)
           for (int64_t d = 0; d < D; ++d) gx[r * D + d] += constant[size_t(d)];

@@ -43,16 +43,14 @@ void Linear::reset_parameters(Rng& rng) {
 static Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
   const int64_t B = x.size(0), In = weight.size(1), Out = weight.size(0);
   Tensor y = empty_like_shape({B, Out});
-  // One product per shape (M = 1): a shape's row does not depend on the others in the batch.
-  Gemm{.trans_b = true, .M = 1, .N = Out, .K = In, .batches = B, .stride_a = In, .stride_c = Out, .accumulate = false}
-      .run(x.data(), weight.data(), y.data());
+  Gemm{.trans_b = true, .M = B, .N = Out, .K = In, .accumulate = false}.run(x.data(), weight.data(), y.data());
   if (bias.defined()) add_channel_bias(y.data(), bias.data(), B, Out, 1);  // y as (B, Out, 1)
   std::vector<Tensor> inputs{x, weight};
   if (bias.defined()) inputs.push_back(bias);
   record(y, Op::linear, inputs, [x, weight, bias, B, In, Out](TensorImpl& out) {
     const float* g = out.grad.data();
     if (float* gx = grad_or_null(x))
-      Gemm{.M = 1, .N = In, .K = Out, .batches = B, .stride_a = Out, .stride_c = In}.run(g, weight.data(), gx);
+      Gemm{.M = B, .N = In, .K = Out}.run(g, weight.data(), gx);
     if (float* gw = grad_or_null(weight))  // the shapes' outer products dy_b x_bᵀ in the tree
       Gemm{.trans_a = true, .M = Out, .N = In, .K = 1, .batches = B, .stride_a = Out, .stride_b = In,
            .sum_batches = true}

@@ -16,8 +16,8 @@
 
 namespace qloss::test {
 
-// The two compute the same dot products in other orders (the op one product per shape, the
-// composition one for the batch), so each value is compared within 1e-5 of its terms' magnitudes —
+// The two compute the same dot products and need not round alike (separate ops, separate
+// passes), so each value is compared within 1e-5 of its terms' magnitudes —
 // Σ |a_k b_k|, the scale of a dot product's rounding — not of the value, which may cancel to ~0.
 TEST_CASE("Linear: the one-op forward equals its composition, with and without bias") {
   Rng rng(14, 0);
