@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cstdint>
 
+#include "core/profile.h"
+
 namespace qloss {
 
 inline int num_threads() { return omp_get_max_threads(); }
@@ -22,8 +24,14 @@ void parallel_for(int64_t n, int64_t grain, Body&& body) {
   if (n <= 0) return;
   if (grain < 1) grain = 1;
   const int64_t chunks = (n + grain - 1) / grain;
-#pragma omp parallel for schedule(static) if (chunks > 1)
-  for (int64_t c = 0; c < chunks; ++c) body(c * grain, std::min(n, (c + 1) * grain));
+  ParallelTimer timer(chunks > 1 && omp_get_max_threads() > 1);  // bench's serial and waiting seconds
+#pragma omp parallel if (chunks > 1)
+  {
+    const double start = timer.on() ? ParallelTimer::now() : 0.0;
+#pragma omp for schedule(static) nowait
+    for (int64_t c = 0; c < chunks; ++c) body(c * grain, std::min(n, (c + 1) * grain));
+    if (timer.on()) timer.busy(omp_get_thread_num(), ParallelTimer::now() - start);
+  }
 }
 
 // Number of chunks parallel_for(n, grain, ...) uses: the size of a per-chunk partials array.

@@ -91,6 +91,10 @@ static const char* kBenchHelp =
     "Reported: median / min / max step time; the stages of the median step (the lower middle one for\n"
     "even S), from core/profile.h's stage timers:\n"
     "%s\n"
+    "Each stage has two more columns (with T > 1): serial, its seconds outside the multi-threaded\n"
+    "parallel loops (core/parallel.h), where one thread works and the others wait; and waiting, the\n"
+    "thread-seconds threads spent inside those loops waiting for the others' chunks. A step that kept\n"
+    "every thread busy would take (T x step - (T - 1) x serial - waiting) / T.\n\n"
     "FLOP per step: the naive count (the composed model's matrix products, 2 FLOP per multiply-add, x3\n"
     "for forward + backward, k-NN forward only; 172.3 GFLOP for the paper model at B = 4, N = 2500, as\n"
     "the baseline README) and the count qloss executes (formulas in tools/bench_step.h), as GFLOP/s,\n"
@@ -168,7 +172,7 @@ struct StepOptions {
 
 struct StepTiming {
   double seconds = 0.0;
-  std::vector<std::pair<std::string, double>> stages;  // as profile_read() gives them
+  std::vector<StageTime> stages;  // as profile_read() gives them
   BatchTraffic traffic;                                // this step's sums across ranks (mpirun)
 };
 
@@ -191,22 +195,23 @@ static BatchTraffic traffic_since(const BatchTraffic& before) {
           now.seconds - before.seconds};
 }
 
-// The stages of one step in kStages order (stages the table does not know follow), with "other"
-// the step time no stage covers.
-static std::vector<std::pair<std::string, double>> ordered_stages(const StepTiming& step) {
-  std::vector<std::pair<std::string, double>> out, rest = step.stages;
-  double covered = 0.0;
-  for (const auto& [name, seconds] : rest) covered += seconds;
+// The stages of one step in kStages order, stages the table does not know before "other".
+static std::vector<StageTime> ordered_stages(const StepTiming& step) {
+  std::vector<StageTime> out, rest = step.stages;
+  auto take = [&](const std::string& name) {
+    auto it = std::find_if(rest.begin(), rest.end(), [&](const StageTime& s) { return s.name == name; });
+    if (it == rest.end()) return StageTime{name, 0.0, 0.0, 0.0};
+    StageTime found = *it;
+    rest.erase(it);
+    return found;
+  };
   for (const StageInfo& st : kStages) {
-    auto it = std::find_if(rest.begin(), rest.end(), [&](const auto& s) { return s.first == st.name; });
-    if (it != rest.end()) {
-      out.push_back(*it);
-      rest.erase(it);
-    } else if (std::string(st.name) == "other") {
+    if (std::string(st.name) == "other") {
+      const StageTime other = take("other");
       out.insert(out.end(), rest.begin(), rest.end());
-      out.emplace_back("other", step.seconds - covered);
+      out.push_back(other);
     } else {
-      out.emplace_back(st.name, 0.0);
+      out.push_back(take(st.name));
     }
   }
   return out;
@@ -241,10 +246,21 @@ static void write_step_json(const StepOptions& o, const BenchInput& in, const st
       std::minmax_element(steps.begin(), steps.end(), [](auto& a, auto& b) { return a.seconds < b.seconds; });
   j.set("min_s", Json::number(fastest->seconds));
   j.set("max_s", Json::number(slowest->seconds));
-  Json stages = Json::object();
-  for (const auto& [name, seconds] : ordered_stages(mid)) stages.set(name, Json::number(seconds));
+  Json stages = Json::object(), serial = Json::object(), waiting = Json::object();
+  double serial_total = 0.0, waiting_total = 0.0;
+  for (const StageTime& s : ordered_stages(mid)) {
+    stages.set(s.name, Json::number(s.seconds));
+    serial.set(s.name, Json::number(s.serial));
+    waiting.set(s.name, Json::number(s.waiting));
+    serial_total += s.serial;
+    waiting_total += s.waiting;
+  }
   j.set("median_step_s", Json::number(mid.seconds));
   j.set("stages_s", stages);
+  j.set("stages_serial_s", serial);
+  j.set("stages_waiting_s", waiting);
+  j.set("median_step_serial_s", Json::number(serial_total));
+  j.set("median_step_waiting_s", Json::number(waiting_total));
   j.set("flop_naive", Json::number(flops.naive));
   j.set("flop_executed", Json::number(flops.executed));
   j.set("gflops_naive", Json::number(flops.naive / med * 1e-9));
@@ -296,8 +312,12 @@ static int step_mode(const StepOptions& o) {
     profile_reset();
     const BatchTraffic before = batch_comm().traffic();
     const auto t0 = std::chrono::steady_clock::now();
-    LossValues v = train_step(model, opt, mine[size_t(i % 2)], uv, weights, Reduction::PaperSum, where, InjectNan::None,
-                              std::nullopt, Update::InBackward, shard);
+    LossValues v;
+    {
+      StageTimer other("other");  // every stage is nested in it: "other" keeps what none of them covers
+      v = train_step(model, opt, mine[size_t(i % 2)], uv, weights, Reduction::PaperSum, where, InjectNan::None,
+                     std::nullopt, Update::InBackward, shard);
+    }
     StepTiming s{seconds_since(t0), profile_read(), traffic_since(before)};  // v: the whole batch's loss
     std::printf("%-7s %3lld  %8.3f s  ", i < o.warmup ? "warm-up" : "step", (long long)(i + 1), s.seconds);
     for (const auto& [name, value] : v.terms) std::printf(" %s %.5g", name.c_str(), value);
@@ -319,10 +339,15 @@ static int step_mode(const StepOptions& o) {
 
   std::printf("\nstep time   median %.3f s   min %.3f s   max %.3f s   (%lld steps)\n\n", med, sorted.front().seconds,
               sorted.back().seconds, (long long)o.steps);
-  std::printf("stage of the median step   seconds    share\n");
-  for (const auto& [name, s] : ordered_stages(mid))
-    std::printf("  %-24s %8.3f  %6.1f %%\n", name.c_str(), s, 100.0 * s / mid.seconds);
-  std::printf("  %-24s %8.3f  %6.1f %%\n\n", "total", mid.seconds, 100.0);
+  std::printf("stage of the median step   seconds    share    serial   waiting\n");
+  double serial_total = 0.0, waiting_total = 0.0;
+  for (const StageTime& s : ordered_stages(mid)) {
+    std::printf("  %-24s %8.3f  %6.1f %%  %8.3f  %8.3f\n", s.name.c_str(), s.seconds,
+                100.0 * s.seconds / mid.seconds, s.serial, s.waiting);
+    serial_total += s.serial;
+    waiting_total += s.waiting;
+  }
+  std::printf("  %-24s %8.3f  %6.1f %%  %8.3f  %8.3f\n\n", "total", mid.seconds, 100.0, serial_total, waiting_total);
   std::printf("work     %.1f GFLOP per step naive (the composed model), %.1f GFLOP executed\n", flops.naive * 1e-9,
               flops.executed * 1e-9);
   std::printf("speed    %.1f GFLOP/s executed (%.1f naive) = %.1f %% of sgemm, %.1f GFLOP/s (2048^3 through core "
