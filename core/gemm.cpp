@@ -38,6 +38,11 @@
 namespace qloss {
 
 static constexpr int64_t kTileRows = 128, kTileCols = 256;
+// A batch sum with fewer tiles than this runs each (tile, batch) product as its own job and adds
+// them in a second pass (Gemm::run): a small weight gradient summed over many shapes (EdgeConv's
+// 32 x 64 is one tile) would otherwise keep one thread busy and the rest waiting. A constant, not
+// the thread count, so the jobs — and the bits, which are the same either way — never depend on it.
+static constexpr int64_t kSpreadTiles = 16;
 
 // The vector of the micro-kernel: kLanes floats with load, store, broadcast and fma. kMr x kNr is
 // the register block: kMr rows of 2 vectors (AVX-512: 12 x 32, 24 of the 32 registers; AVX2:
@@ -230,6 +235,37 @@ static void tile_product(const Operand& a, const Operand& b, int64_t i0, int64_t
   }
 }
 
+// A batch sum over few tiles (kSpreadTiles): every batch's product of every tile from zero into
+// parts (batch-major, M x N each), one job per (tile, batch); then the tree over the batches, in
+// row blocks; then into C. Each element's chain and its tree are those of the tile-at-a-time path.
+static void spread_batch_sum(const Gemm& g, const float* A, const float* B, float* C, int64_t th, int64_t tw,
+                             int64_t tn) {
+  const int64_t M = g.M, N = g.N, K = g.K, batches = g.batches;
+  const int64_t ca = g.trans_a ? M : K, cb = g.trans_b ? K : N;
+  const int64_t la = g.lda ? g.lda : ca, lb = g.ldb ? g.ldb : cb, lc = g.ldc ? g.ldc : N;
+  const int64_t tiles = ((M + th - 1) / th) * tn, size = M * N;
+  std::vector<float> parts(size_t(batches * size));
+  parallel_for(tiles * batches, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t job = begin; job < end; ++job) {
+      const int64_t tile = job % tiles, b = job / tiles;
+      const int64_t i0 = (tile / tn) * th, j0 = (tile % tn) * tw;
+      const int64_t mi = std::min(th, M - i0), nj = std::min(tw, N - j0);
+      if (mi <= 0 || nj <= 0) continue;
+      tile_product(Operand{A + b * g.stride_a, la, g.trans_a}, Operand{B + b * g.stride_b, lb, g.trans_b}, i0, j0, mi, nj, K,
+                   false, parts.data() + b * size + i0 * N + j0, N);
+    }
+  });
+  parallel_for(M, 8, [&](int64_t i0, int64_t i1) {
+    float* p = parts.data() + i0 * N;
+    tree_sum(p, batches, (i1 - i0) * N, size);
+    for (int64_t i = i0; i < i1; ++i) {
+      float* row = C + i * lc;
+      const float* total = parts.data() + i * N;
+      for (int64_t j = 0; j < N; ++j) row[j] = g.accumulate ? row[j] + total[j] : total[j];
+    }
+  });
+}
+
 void Gemm::run(const float* A, const float* B, float* C) const {
   if (M <= 0 || N <= 0) return;
   const int64_t ca = trans_a ? M : K, cb = trans_b ? K : N;
@@ -240,6 +276,7 @@ void Gemm::run(const float* A, const float* B, float* C) const {
   const int64_t th = (M + tm - 1) / tm, tw = std::min(kTileCols, ((N + tn - 1) / tn + 15) / 16 * 16);
   const int64_t tiles = tm * tn, jobs = sum_batches ? tiles : tiles * batches;
   const bool tree = sum_batches && batches > 1 && K > 0;
+  if (tree && tiles < kSpreadTiles) return spread_batch_sum(*this, A, B, C, th, tw, tn);
   parallel_for(jobs, 1, [&](int64_t begin, int64_t end) {
     for (int64_t job = begin; job < end; ++job) {
       const int64_t tile = job % tiles, first = sum_batches ? 0 : job / tiles;

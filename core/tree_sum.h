@@ -13,16 +13,23 @@
 
 namespace qloss {
 
-// parts[b * width + i] for b in [0, count): on return parts[i] holds the tree sum over b (the
-// other rows are overwritten). T is float or double; the adds are in T.
+// parts[b * stride + i] for b in [0, count) and i < width (stride ≥ width): on return parts[i]
+// holds the tree sum over b. A range of columns of a wider array sums alone, with the same bits as
+// in the whole (the other rows are overwritten). T is float or double; the adds are in T.
 template <class T>
-void tree_sum(T* parts, int64_t count, int64_t width) {
+void tree_sum(T* parts, int64_t count, int64_t width, int64_t stride) {
   if (count <= 1) return;
   const int64_t left = (count + 1) / 2;
-  tree_sum(parts, left, width);
-  T* right = parts + left * width;
-  tree_sum(right, count - left, width);
+  tree_sum(parts, left, width, stride);
+  T* right = parts + left * stride;
+  tree_sum(right, count - left, width, stride);
   for (int64_t i = 0; i < width; ++i) parts[i] += right[i];
+}
+
+// The same with the rows packed: parts[b * width + i].
+template <class T>
+void tree_sum(T* parts, int64_t count, int64_t width) {
+  tree_sum(parts, count, width, width);
 }
 
 }  // namespace qloss

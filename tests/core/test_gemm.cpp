@@ -168,6 +168,44 @@ TEST_CASE("gemm: summed batches add in the tree, so a shard's sums combine to th
   CHECK(differs);
 }
 
+TEST_CASE("gemm: a batch sum over few tiles, run as one job per tile and batch, gives the tile path's bits") {
+  // 600 x 1040 is 5 x 5 = 25 tiles: each tile sums its batches itself. A block of 130 x 300 of it
+  // as its own product is 2 x 2 tiles, under gemm.cpp's kSpreadTiles: one job per (tile, batch),
+  // then the tree in a second pass. Both must give the same bits, accumulating or not.
+  const int64_t M = 600, N = 1040, K = 40, B = 5;
+  const int before = num_threads();
+  Rng rng(11, 2);
+  const std::vector<float> A = uniform_values(B * M * K, rng), X = uniform_values(B * N * K, rng),
+                           C0 = uniform_values(M * N, rng);
+  for (const bool acc : {false, true}) {
+    CAPTURE(acc);
+    const Gemm g{.trans_b = true, .M = M, .N = N, .K = K, .batches = B, .stride_a = M * K, .stride_b = N * K,
+                 .sum_batches = true, .accumulate = acc};
+    std::vector<float> whole = C0;
+    g.run(A.data(), X.data(), whole.data());
+    const int64_t r0 = 200, rows = 130, c0 = 500, cols = 300;
+    Gemm part = g;
+    part.M = rows, part.N = cols, part.lda = K, part.ldb = K, part.ldc = N;
+    for (const int threads : {1, 2}) {
+      CAPTURE(threads);
+      set_num_threads(threads);
+      std::vector<float> block = C0;
+      part.run(A.data() + r0 * K, X.data() + c0 * K, block.data() + r0 * N + c0);
+      int64_t wrong = 0, touched = 0;
+      for (int64_t i = 0; i < M; ++i)
+        for (int64_t j = 0; j < N; ++j) {
+          const bool inside = i >= r0 && i < r0 + rows && j >= c0 && j < c0 + cols;
+          const size_t e = size_t(i * N + j);
+          wrong += block[e] != (inside ? whole[e] : C0[e]);
+          touched += inside && block[e] != C0[e];
+        }
+      CHECK(wrong == 0);
+      CHECK(touched > rows * cols / 2);  // the block was written, not left as it was
+    }
+  }
+  set_num_threads(before);
+}
+
 TEST_CASE("gemm: the reference itself is a product (a 2 x 2 by hand)") {
   const float A[] = {1, 2, 3, 4}, B[] = {5, 6, 7, 8};
   float C[] = {1, 1, 1, 1};
