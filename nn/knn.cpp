@@ -35,6 +35,7 @@ static constexpr int64_t kRows = 48;
 // A row with a NaN, or with fewer than k candidates, takes the plain one-pass insertion
 // (insert_select), the reference this must equal (tests/nn/test_model.cpp, "knn ...").
 static constexpr int64_t kLanes = 16, kDepth = 32, kGroup = kLanes * kDepth;
+static constexpr int kBisections = 16;  // select_row's bound: counting passes over the block minima
 // kVec floats as one value (GCC/Clang vector extension; one register): the distances and their
 // vertical minima, which GCC 12 does not vectorise from a plain loop. A 16-float value is one
 // AVX-512 register but is spilled to the stack, lane by lane, on AVX2: there it is two 8-float
@@ -156,13 +157,22 @@ static void select_row(const float* d, const float* minima, int64_t N, int64_t k
                        int64_t* out) {
   const int64_t groups = (N + kGroup - 1) / kGroup, blocks = groups * kLanes;
   if (bounded && blocks >= k) {
-    // τ = the k-th smallest minimum: the smallest key T with k keys ≤ T, by bisection over the
-    // 32-bit keys (32 branch-free counting passes over the minima, cheaper than a partial sort).
+    // τ: a key T with at least k minima ≤ T, close above the k-th smallest minimum — by bisection
+    // over the 32-bit keys between the smallest and the largest minimum (which has all `blocks`
+    // ≤ it), branch-free counting passes over the minima, stopped after kBisections. The keys are
+    // a float's bits, so the ≤ 2^31 keys from +0 to the padding's +inf end in an interval of 2^15:
+    // 2^-8 of a binade, τ within 0.4 % above the exact k-th minimum (a few more candidates, the
+    // same result; the 32 passes to the exact one cost more than those candidates).
     s.keys.resize(size_t(blocks));
-    for (int64_t b = 0; b < blocks; ++b) s.keys[size_t(b)] = ordered_bits(minima[b]);
+    uint32_t lo = 0xffffffffu, hi = 0;
+    for (int64_t b = 0; b < blocks; ++b) {
+      const uint32_t key = ordered_bits(minima[b]);
+      s.keys[size_t(b)] = key;
+      lo = std::min(lo, key);
+      hi = std::max(hi, key);
+    }
     const uint32_t* keys = s.keys.data();
-    uint32_t lo = 0, hi = 0xffffffffu;
-    while (lo < hi) {
+    for (int step = 0; step < kBisections && lo < hi; ++step) {
       const uint32_t mid = lo + (hi - lo) / 2;
       int32_t at_most = 0;
       for (int64_t b = 0; b < blocks; ++b) at_most += int32_t(keys[b] <= mid);
@@ -171,7 +181,7 @@ static void select_row(const float* d, const float* minima, int64_t N, int64_t k
       else
         lo = mid + 1;
     }
-    const float tau = from_ordered_bits(lo);
+    const float tau = from_ordered_bits(hi);
     s.candidates.clear();
     for (int64_t j = 0; j < N; j += kLanes)
       for (uint32_t bits = lanes_at_most(d + j, tau); bits != 0; bits &= bits - 1) {
