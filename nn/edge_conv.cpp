@@ -43,28 +43,36 @@ static T* scratch(int64_t n) {
 }
 
 // ---- The walks over one point's k edges (forward max, forward centred sum, backward argmax).
-// Eight channels at a time are held in registers across the k neighbours (GCC vector values; the
-// neighbours' Q rows are gathered by pointer), then the C mod 8 last channels one by one. Every
-// lane computes exactly what the scalar code computes for its channel — the same operations in
-// the same order, fma included — so the backward's argmax search sees the forward's bits.
-using V8 = float __attribute__((vector_size(8 * sizeof(float))));
-using I8 = int32_t __attribute__((vector_size(8 * sizeof(int32_t))));
-static inline V8 load8(const float* p) {
-  V8 v;
+// kW channels at a time (16 with AVX-512, else 8) are held in registers across the k neighbours
+// (GCC vector values; the neighbours' Q rows are gathered by pointer), then the C mod kW last
+// channels one by one. Every lane computes exactly what the scalar code computes for its channel —
+// the same operations in the same order, fma included — so the backward's argmax search sees the
+// forward's bits, whatever the lane count.
+#if defined(__AVX512F__)
+static constexpr int64_t kW = 16;
+#else
+static constexpr int64_t kW = 8;
+#endif
+using VW = float __attribute__((vector_size(kW * sizeof(float))));
+using IW = int32_t __attribute__((vector_size(kW * sizeof(int32_t))));
+static inline VW loadw(const float* p) {
+  VW v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-static inline void store8(float* p, V8 v) { std::memcpy(p, &v, sizeof v); }
-static inline V8 fma8(V8 a, V8 b, V8 c) {  // a b + c, one rounding per lane
-#if defined(__FMA__)
-  return V8(_mm256_fmadd_ps(__m256(a), __m256(b), __m256(c)));
+static inline void storew(float* p, VW v) { std::memcpy(p, &v, sizeof v); }
+static inline VW fmaw(VW a, VW b, VW c) {  // a b + c, one rounding per lane
+#if defined(__AVX512F__)
+  return VW(_mm512_fmadd_ps(__m512(a), __m512(b), __m512(c)));
+#elif defined(__FMA__)
+  return VW(_mm256_fmadd_ps(__m256(a), __m256(b), __m256(c)));
 #else
-  for (int l = 0; l < 8; ++l) a[l] = std::fma(a[l], b[l], c[l]);
+  for (int l = 0; l < kW; ++l) a[l] = std::fma(a[l], b[l], c[l]);
   return a;
 #endif
 }
-static inline V8 edge_value8(V8 p, V8 q, V8 scale, V8 shift, float slope) {  // edge_value, 8 lanes
-  const V8 v = fma8(p + q, scale, shift), negative = v * slope;
+static inline VW edge_valuew(VW p, VW q, VW scale, VW shift, float slope) {  // edge_value, kW lanes
+  const VW v = fmaw(p + q, scale, shift), negative = v * slope;
   return v > 0.0f ? v : negative;
 }
 
@@ -72,14 +80,14 @@ static inline V8 edge_value8(V8 p, V8 q, V8 scale, V8 shift, float slope) {  // 
 static void edge_row_max(const float* p, const float* const* q, int64_t k, const float* scale, const float* shift,
                          float slope, float* h, int64_t C) {
   int64_t c = 0;
-  for (; c + 8 <= C; c += 8) {
-    const V8 pc = load8(p + c), sc = load8(scale + c), sh = load8(shift + c);
-    V8 best = edge_value8(pc, load8(q[0] + c), sc, sh, slope);
+  for (; c + kW <= C; c += kW) {
+    const VW pc = loadw(p + c), sc = loadw(scale + c), sh = loadw(shift + c);
+    VW best = edge_valuew(pc, loadw(q[0] + c), sc, sh, slope);
     for (int64_t j = 1; j < k; ++j) {
-      const V8 v = edge_value8(pc, load8(q[j] + c), sc, sh, slope);
+      const VW v = edge_valuew(pc, loadw(q[j] + c), sc, sh, slope);
       best = ((v > best) | (v != v)) ? v : best;
     }
-    store8(h + c, best);
+    storew(h + c, best);
   }
   for (; c < C; ++c) {
     float best = edge_value(p[c], q[0][c], scale[c], shift[c], slope);
@@ -95,14 +103,14 @@ static void edge_row_max(const float* p, const float* const* q, int64_t k, const
 static void edge_row_centred(const float* p, const float* const* q, int64_t k, const float* mean, double* acc,
                              int64_t C) {
   int64_t c = 0;
-  for (; c + 8 <= C; c += 8) {
-    const V8 pc = load8(p + c), m = load8(mean + c);
-    V8 sum = V8{};
+  for (; c + kW <= C; c += kW) {
+    const VW pc = loadw(p + c), m = loadw(mean + c);
+    VW sum = VW{};
     for (int64_t j = 0; j < k; ++j) {
-      const V8 d = pc + load8(q[j] + c) - m;
+      const VW d = pc + loadw(q[j] + c) - m;
       sum = sum + d * d;
     }
-    for (int l = 0; l < 8; ++l) acc[c + l] += sum[l];
+    for (int l = 0; l < kW; ++l) acc[c + l] += sum[l];
   }
   for (; c < C; ++c) {
     float sum = 0.0f;
@@ -119,21 +127,21 @@ static void edge_row_centred(const float* p, const float* const* q, int64_t k, c
 static void edge_row_argmax(const float* p, const float* const* q, int64_t k, const float* h, const float* scale,
                             const float* shift, float slope, uint16_t* slot, float* ystar, float* sq, int64_t C) {
   int64_t c = 0;
-  for (; c + 8 <= C; c += 8) {
-    const V8 pc = load8(p + c), hc = load8(h + c), sc = load8(scale + c), sh = load8(shift + c);
-    const I8 hnan = hc != hc;
-    I8 at = I8{};
-    V8 ys = V8{}, sum = V8{};
+  for (; c + kW <= C; c += kW) {
+    const VW pc = loadw(p + c), hc = loadw(h + c), sc = loadw(scale + c), sh = loadw(shift + c);
+    const IW hnan = hc != hc;
+    IW at = IW{};
+    VW ys = VW{}, sum = VW{};
     for (int64_t j = k - 1; j >= 0; --j) {
-      const V8 qj = load8(q[j] + c), v = edge_value8(pc, qj, sc, sh, slope);
-      const I8 hit = (v == hc) | ((v != v) & hnan);
-      at = hit ? I8{} + int32_t(j) : at;
+      const VW qj = loadw(q[j] + c), v = edge_valuew(pc, qj, sc, sh, slope);
+      const IW hit = (v == hc) | ((v != v) & hnan);
+      at = hit ? IW{} + int32_t(j) : at;
       ys = hit ? pc + qj : ys;
       sum = sum + qj;
     }
-    for (int l = 0; l < 8; ++l) slot[c + l] = uint16_t(at[l]);
-    store8(ystar + c, ys);
-    store8(sq + c, sum);
+    for (int l = 0; l < kW; ++l) slot[c + l] = uint16_t(at[l]);
+    storew(ystar + c, ys);
+    storew(sq + c, sum);
   }
   for (; c < C; ++c) {
     int32_t at = 0;
