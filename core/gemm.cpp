@@ -33,6 +33,7 @@
 #endif
 
 #include "core/parallel.h"
+#include "core/profile.h"
 #include "core/tree_sum.h"
 
 namespace qloss {
@@ -268,6 +269,7 @@ static void spread_batch_sum(const Gemm& g, const float* A, const float* B, floa
 
 void Gemm::run(const float* A, const float* B, float* C) const {
   if (M <= 0 || N <= 0) return;
+  const ProductTimer timer;  // `qloss bench`'s thread-seconds in products (core/profile.h)
   const int64_t ca = trans_a ? M : K, cb = trans_b ? K : N;
   const int64_t la = lda ? lda : ca, lb = ldb ? ldb : cb, lc = ldc ? ldc : N;
   const int64_t tm = (M + kTileRows - 1) / kTileRows, tn = (N + kTileCols - 1) / kTileCols;

@@ -31,6 +31,7 @@ struct StageTime {
   double seconds = 0.0;  // wall time of the stage's own scopes (nested stages taken out)
   double serial = 0.0;   // the part of seconds outside multi-threaded parallel regions
   double waiting = 0.0;  // thread-seconds threads waited inside those regions for the others
+  double products = 0.0; // thread-seconds inside core/gemm.h's products (ProductTimer below)
 };
 // The stages, in the order they were first seen.
 std::vector<StageTime> profile_read();
@@ -54,6 +55,23 @@ class ParallelTimer {
   std::vector<double> busy_;
 };
 
+// core/gemm.h's hook: the thread-seconds inside matrix products (Gemm::run). A product called
+// outside parallel loops holds all T threads for its wall time (its waits included), one called
+// inside a loop's chunk holds its thread. profile_product_seconds(): the total since
+// profile_reset(), over all threads.
+class ProductTimer {
+ public:
+  ProductTimer();
+  ~ProductTimer();
+  ProductTimer(const ProductTimer&) = delete;
+  ProductTimer& operator=(const ProductTimer&) = delete;
+
+ private:
+  double start_ = -1.0;  // negative when not timing
+  int threads_ = 1;
+};
+double profile_product_seconds();
+
 class StageTimer {
  public:
   explicit StageTimer(const char* name);
@@ -66,6 +84,7 @@ class StageTimer {
   double start_ = 0.0, nested_ = 0.0;
   double parallel_start_ = 0.0, nested_parallel_ = 0.0;  // the same for time in parallel regions
   double waiting_start_ = 0.0, nested_waiting_ = 0.0;    // and for threads' waits inside them
+  double products_start_ = 0.0, nested_products_ = 0.0;  // and for the thread-seconds in products
   StageTimer* outer_ = nullptr;
 };
 

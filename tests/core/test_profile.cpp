@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "core/gemm.h"
 #include "core/parallel.h"
 #include "core/profile.h"
 
@@ -69,6 +70,28 @@ TEST_CASE("profile: at one thread, or with profiling off, a loop is not parallel
   profile_reset();
   { StageTimer off("off"); }
   CHECK(profile_read().empty());
+  set_num_threads(before);
+}
+
+TEST_CASE("profile: the thread-seconds in products are counted in the stage that runs them") {
+  const int before = num_threads();
+  set_num_threads(2);
+  const int64_t n = 256;
+  std::vector<float> a(size_t(n * n), 1.0f), c(size_t(n * n));
+  profile_enable(true);
+  profile_reset();
+  {
+    StageTimer s("products");
+    for (int r = 0; r < 4; ++r) Gemm{.M = n, .N = n, .K = n, .accumulate = false}.run(a.data(), a.data(), c.data());
+    { StageTimer t("none"); sleep_ms(10); }
+  }
+  profile_enable(false);
+  const StageTime with = stage("products"), without = stage("none");
+  CHECK(c[0] == float(n));
+  CHECK(with.products > 0.0);
+  CHECK(with.products <= 2.0 * with.seconds * 1.001);  // a product outside loops holds both threads
+  CHECK(without.products == 0.0);
+  CHECK(profile_product_seconds() == doctest::Approx(with.products));
   set_num_threads(before);
 }
 
