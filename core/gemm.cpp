@@ -13,7 +13,8 @@
 //
 // With sum_batches, each tile holds every batch's product from zero and adds them in
 // core/tree_sum.h's tree, so a run of batches the tree splits off sums to the same bits as that
-// run alone (data-parallel shards).
+// run alone (data-parallel shards). A batch sum over fewer than kSpreadTiles tiles instead runs
+// one job per (tile, batch) and the tree in a second pass: the same bits, both threads busy.
 //
 // The kernel, in the usual BLIS shape: for each block of kKc values of k, the tile's rows of op(A)
 // are packed kMr at a time (k-major: the kMr values of one k side by side), then for each panel of

@@ -6,10 +6,11 @@
 // b starts at X + b * stride_X (stride 0 shares it); with sum_batches C is one matrix receiving the
 // sum over b: each batch's product from zero, added in core/tree_sum.h's pairwise tree (so a shard
 // of batches sums as the whole batch's tree does there; core/batch_comm.h). C is cut into equal
-// tiles of at most 128 x 256 set by (M, N) alone, one thread per tile. Each element of C is one
-// chain of fused multiply-adds over k in order, from 0 (or C's old value when accumulating), the
-// same whatever its place in the tile: a product over some rows or columns gives the same bits as
-// those rows or columns of the whole product, at any thread count (gemm.cpp: our own kernel).
+// tiles of at most 128 x 256 set by (M, N) alone, one thread per tile (a batch sum over few
+// tiles: one job per tile and batch). Each element of C is one chain of fused multiply-adds over
+// k in order, from 0 (or C's old value when accumulating), the same whatever its place in the
+// tile: a product over some rows or columns gives the same bits as those rows or columns of the
+// whole product, at any thread count (gemm.cpp: our own kernel).
 // gemm_reference is the same product as a naive loop, the kernel's test oracle
 // (tests/core/test_gemm.cpp); both are in gemm.cpp.
 #pragma once
