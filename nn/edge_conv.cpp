@@ -6,6 +6,7 @@
 #if defined(__FMA__)
 #include <immintrin.h>
 #endif
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -325,12 +326,26 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
               " channels (the conv must be 2D -> C without bias)");
   EdgeConvSaved s{feat, conv.weight, bn.weight, std::vector<int32_t>(size_t(rows * k)), std::vector<int32_t>(size_t(rows), 0),
                   {}, {}, {}, B, N, D, C, k, rows, slope};
-  for (int64_t e = 0; e < rows * k; ++e) {
-    const int64_t j = neighbours.data[size_t(e)];
-    QLOSS_CHECK(j >= 0 && j < N, "edge_conv: neighbour index ", j, " out of range [0, ", N, ")");
-    s.nbr[size_t(e)] = int32_t((e / (N * k)) * N + j);
-  }
-  for (int64_t e = 0; e < rows * k; ++e) ++s.cnt[size_t(s.nbr[size_t(e)])];
+  // The global neighbour rows and the incoming-edge counts, one task per shape (a shape's edges
+  // point into its own rows only); a bad index is reported after the loop, the first one found.
+  std::vector<char> bad(size_t(B), 0);
+  parallel_for(B, 1, [&](int64_t b0, int64_t b1) {
+    for (int64_t b = b0; b < b1; ++b)
+      for (int64_t e = b * N * k; e < (b + 1) * N * k; ++e) {
+        const int64_t j = neighbours.data[size_t(e)];
+        if (j < 0 || j >= N) {
+          bad[size_t(b)] = 1;
+          continue;
+        }
+        s.nbr[size_t(e)] = int32_t(b * N + j);
+        ++s.cnt[size_t(b * N + j)];
+      }
+  });
+  if (std::find(bad.begin(), bad.end(), 1) != bad.end())
+    for (int64_t e = 0; e < rows * k; ++e) {
+      const int64_t j = neighbours.data[size_t(e)];
+      QLOSS_CHECK(j >= 0 && j < N, "edge_conv: neighbour index ", j, " out of range [0, ", N, ")");
+    }
   Tensor h = empty_like_shape({B, N, C});
   edge_conv_forward(s, feat.data(), conv.weight.data(), bn_layer(bn), h.data());
   record(h, Op::edge_conv, {feat, conv.weight, bn.weight, bn.bias}, [s = std::move(s), beta = bn.bias](TensorImpl& out) {

@@ -139,6 +139,11 @@ TEST_CASE("edge_conv: bad shapes and indices are errors") {
   Tensor f = Tensor::zeros({1, 5, 3});
   Indices bad{Shape{1, 5, 2}, std::vector<int64_t>(10, 7)};
   CHECK_THROWS_WITH(edge_conv(f, bad, l.conv, l.bn, 0.2f), doctest::Contains("out of range"));
+  // One bad index, negative, in the second shape's last edge: found after the per-shape loop.
+  Tensor f2 = Tensor::zeros({2, 5, 3});
+  Indices last{Shape{2, 5, 2}, std::vector<int64_t>(20, 1)};
+  last.data[19] = -3;
+  CHECK_THROWS_WITH(edge_conv(f2, last, l.conv, l.bn, 0.2f), doctest::Contains("index -3 out of range [0, 5)"));
   Tensor g = Tensor::zeros({1, 5, 4});
   Indices ok{Shape{1, 5, 2}, std::vector<int64_t>(10, 0)};
   CHECK_THROWS_WITH(edge_conv(g, ok, l.conv, l.bn, 0.2f), doctest::Contains("do not fit"));
