@@ -201,9 +201,12 @@ static BatchTraffic traffic_since(const BatchTraffic& before) {
           now.seconds - before.seconds};
 }
 
-// The stages of one step in kStages order, stages the table does not know before "other".
+// The stages of one step in kStages order, stages the table does not know before "other". "other"
+// also takes the microseconds of the step outside its timer (serial), so the stages add up to the step.
 static std::vector<StageTime> ordered_stages(const StepTiming& step) {
   std::vector<StageTime> out, rest = step.stages;
+  double covered = 0.0;
+  for (const StageTime& s : rest) covered += s.seconds;
   auto take = [&](const std::string& name) {
     auto it = std::find_if(rest.begin(), rest.end(), [&](const StageTime& s) { return s.name == name; });
     if (it == rest.end()) return StageTime{name, 0.0, 0.0, 0.0, 0.0};
@@ -213,7 +216,9 @@ static std::vector<StageTime> ordered_stages(const StepTiming& step) {
   };
   for (const StageInfo& st : kStages) {
     if (std::string(st.name) == "other") {
-      const StageTime other = take("other");
+      StageTime other = take("other");
+      other.seconds += step.seconds - covered;
+      other.serial += step.seconds - covered;
       out.insert(out.end(), rest.begin(), rest.end());
       out.push_back(other);
     } else {

@@ -34,7 +34,9 @@ static void check_report(const Json& j, int64_t steps) {
   for (const char* key : {"what", "preset", "params", "batch", "points", "output_points", "threads", "input",
                           "input_points", "step_s", "median_s", "min_s", "max_s", "median_step_s", "stages_s",
                           "flop_naive", "flop_executed", "gflops_naive", "gflops_executed", "sgemm_gflops",
-                          "peak_rss_mb"})
+                          "peak_rss_mb", "stages_serial_s", "stages_waiting_s", "stages_products_s",
+                          "median_step_serial_s", "median_step_waiting_s", "median_step_products_s",
+                          "gflops_in_products"})
     CHECK_MESSAGE(j.find(key) != nullptr, "missing key ", key);
   CHECK(j.at("what").as_string() == "train_step");
   CHECK(int64_t(j.at("step_s").as_array().size()) == steps);
@@ -46,6 +48,21 @@ static void check_report(const Json& j, int64_t steps) {
     CHECK_MESSAGE(j.at("stages_s").find(stage) != nullptr, "missing stage ", stage);
   for (const auto& [name, seconds] : j.at("stages_s").as_object()) sum += seconds.as_double();
   CHECK(sum == doctest::Approx(j.at("median_step_s").as_double()).epsilon(1e-6));
+  // Per stage: serial seconds and products (thread-seconds / T) are parts of the stage's seconds;
+  // waiting thread-seconds at most T times them.
+  const double T = double(j.at("threads").as_int64());
+  double products = 0.0;
+  for (const auto& [name, seconds] : j.at("stages_s").as_object()) {
+    CAPTURE(name);
+    const double st = seconds.as_double(), slack = 1e-6 + 1e-6 * st;
+    CHECK(j.at("stages_serial_s").at(name).as_double() <= st + slack);
+    CHECK(j.at("stages_serial_s").at(name).as_double() >= -slack);
+    CHECK(j.at("stages_waiting_s").at(name).as_double() <= T * st + slack);
+    CHECK(j.at("stages_products_s").at(name).as_double() <= st + slack);
+    products += j.at("stages_products_s").at(name).as_double();
+  }
+  CHECK(products == doctest::Approx(j.at("median_step_products_s").as_double()).epsilon(1e-6));
+  CHECK(j.at("median_step_products_s").as_double() > 0.0);
   CHECK(j.at("stages_s").at("backward").as_double() > 0.0);
   CHECK(j.at("flop_executed").as_double() > 0.0);
   CHECK(j.at("flop_executed").as_double() <= j.at("flop_naive").as_double());
