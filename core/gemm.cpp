@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <utility>
 #include <vector>
 #if defined(__AVX__)
 #include <immintrin.h>
@@ -237,78 +238,90 @@ static void tile_product(const Operand& a, const Operand& b, int64_t i0, int64_t
   }
 }
 
+// A product's leading dimensions and its tiles of C. Equal tiles for the shape (513 rows: 5 of
+// 103, not 4 of 128 and one of 1), so that the threads get equal work; widths a multiple of 16
+// floats. Set by (M, N) alone, never the thread count.
+struct Tile {
+  int64_t i0, j0, mi, nj;
+  bool empty() const { return mi <= 0 || nj <= 0; }  // rounding the width up can leave the last column of tiles empty
+};
+struct Tiling {
+  int64_t la, lb, lc, th, tw, tn, count;
+  explicit Tiling(const Gemm& g) {
+    const int64_t ca = g.trans_a ? g.M : g.K, cb = g.trans_b ? g.K : g.N;
+    la = g.lda ? g.lda : ca, lb = g.ldb ? g.ldb : cb, lc = g.ldc ? g.ldc : g.N;
+    const int64_t tm = (g.M + kTileRows - 1) / kTileRows;
+    tn = (g.N + kTileCols - 1) / kTileCols;
+    th = (g.M + tm - 1) / tm, tw = std::min(kTileCols, ((g.N + tn - 1) / tn + 15) / 16 * 16);
+    count = tm * tn;
+  }
+  Tile tile(const Gemm& g, int64_t t) const {
+    const int64_t i0 = (t / tn) * th, j0 = (t % tn) * tw;
+    return {i0, j0, std::min(th, g.M - i0), std::min(tw, g.N - j0)};
+  }
+  std::pair<Operand, Operand> operands(const Gemm& g, const float* A, const float* B, int64_t b) const {
+    return {Operand{A + b * g.stride_a, la, g.trans_a}, Operand{B + b * g.stride_b, lb, g.trans_b}};
+  }
+};
+
+// C's mi x nj block at c (row length lc) = the sums at total (row length lt), or += them.
+static void store_sums(const float* total, int64_t lt, float* c, int64_t lc, int64_t mi, int64_t nj, bool accumulate) {
+  for (int64_t i = 0; i < mi; ++i) {
+    float* row = c + i * lc;
+    const float* sum = total + i * lt;
+    for (int64_t j = 0; j < nj; ++j) row[j] = accumulate ? row[j] + sum[j] : sum[j];
+  }
+}
+
 // A batch sum over few tiles (kSpreadTiles): every batch's product of every tile from zero into
 // parts (batch-major, M x N each), one job per (tile, batch); then the tree over the batches, in
 // row blocks; then into C. Each element's chain and its tree are those of the tile-at-a-time path.
-static void spread_batch_sum(const Gemm& g, const float* A, const float* B, float* C, int64_t th, int64_t tw,
-                             int64_t tn) {
-  const int64_t M = g.M, N = g.N, K = g.K, batches = g.batches;
-  const int64_t ca = g.trans_a ? M : K, cb = g.trans_b ? K : N;
-  const int64_t la = g.lda ? g.lda : ca, lb = g.ldb ? g.ldb : cb, lc = g.ldc ? g.ldc : N;
-  const int64_t tiles = ((M + th - 1) / th) * tn, size = M * N;
-  std::vector<float> parts(size_t(batches * size));
-  parallel_for(tiles * batches, 1, [&](int64_t begin, int64_t end) {
+static void spread_batch_sum(const Gemm& g, const Tiling& t, const float* A, const float* B, float* C) {
+  const int64_t N = g.N, size = g.M * N;
+  std::vector<float> parts(size_t(g.batches * size));
+  parallel_for(t.count * g.batches, 1, [&](int64_t begin, int64_t end) {
     for (int64_t job = begin; job < end; ++job) {
-      const int64_t tile = job % tiles, b = job / tiles;
-      const int64_t i0 = (tile / tn) * th, j0 = (tile % tn) * tw;
-      const int64_t mi = std::min(th, M - i0), nj = std::min(tw, N - j0);
-      if (mi <= 0 || nj <= 0) continue;
-      tile_product(Operand{A + b * g.stride_a, la, g.trans_a}, Operand{B + b * g.stride_b, lb, g.trans_b}, i0, j0, mi, nj, K,
-                   false, parts.data() + b * size + i0 * N + j0, N);
+      const int64_t b = job / t.count;
+      const Tile x = t.tile(g, job % t.count);
+      if (x.empty()) continue;
+      const auto [a, bb] = t.operands(g, A, B, b);
+      tile_product(a, bb, x.i0, x.j0, x.mi, x.nj, g.K, false, parts.data() + b * size + x.i0 * N + x.j0, N);
     }
   });
-  parallel_for(M, 8, [&](int64_t i0, int64_t i1) {
+  parallel_for(g.M, 8, [&](int64_t i0, int64_t i1) {
     float* p = parts.data() + i0 * N;
-    tree_sum(p, batches, (i1 - i0) * N, size);
-    for (int64_t i = i0; i < i1; ++i) {
-      float* row = C + i * lc;
-      const float* total = parts.data() + i * N;
-      for (int64_t j = 0; j < N; ++j) row[j] = g.accumulate ? row[j] + total[j] : total[j];
-    }
+    tree_sum(p, g.batches, (i1 - i0) * N, size);
+    store_sums(p, N, C + i0 * t.lc, t.lc, i1 - i0, N, g.accumulate);
   });
 }
 
 void Gemm::run(const float* A, const float* B, float* C) const {
   if (M <= 0 || N <= 0) return;
   const ProductTimer timer;  // `qloss bench`'s thread-seconds in products (core/profile.h)
-  const int64_t ca = trans_a ? M : K, cb = trans_b ? K : N;
-  const int64_t la = lda ? lda : ca, lb = ldb ? ldb : cb, lc = ldc ? ldc : N;
-  const int64_t tm = (M + kTileRows - 1) / kTileRows, tn = (N + kTileCols - 1) / kTileCols;
-  // Equal tiles for the shape (513 rows: 5 of 103, not 4 of 128 and one of 1), so that the threads
-  // get equal work; widths a multiple of 16 floats. Set by (M, N) alone, never the thread count.
-  const int64_t th = (M + tm - 1) / tm, tw = std::min(kTileCols, ((N + tn - 1) / tn + 15) / 16 * 16);
-  const int64_t tiles = tm * tn, jobs = sum_batches ? tiles : tiles * batches;
+  const Tiling t(*this);
+  const int64_t jobs = sum_batches ? t.count : t.count * batches;
   const bool tree = sum_batches && batches > 1 && K > 0;
-  if (tree && tiles < kSpreadTiles) return spread_batch_sum(*this, A, B, C, th, tw, tn);
+  if (tree && t.count < kSpreadTiles) return spread_batch_sum(*this, t, A, B, C);
   parallel_for(jobs, 1, [&](int64_t begin, int64_t end) {
     for (int64_t job = begin; job < end; ++job) {
-      const int64_t tile = job % tiles, first = sum_batches ? 0 : job / tiles;
-      const int64_t last = sum_batches ? batches : first + 1;
-      const int64_t i0 = (tile / tn) * th, j0 = (tile % tn) * tw;
-      const int64_t mi = std::min(th, M - i0), nj = std::min(tw, N - j0);
-      if (mi <= 0 || nj <= 0) continue;  // rounding the width up can leave the last column of tiles empty
-      auto operands = [&](int64_t b) {
-        return std::pair{Operand{A + b * stride_a, la, trans_a}, Operand{B + b * stride_b, lb, trans_b}};
-      };
+      const int64_t first = sum_batches ? 0 : job / t.count, last = sum_batches ? batches : first + 1;
+      const Tile x = t.tile(*this, job % t.count);
+      if (x.empty()) continue;
       if (tree) {  // each batch's product from zero, added in core/tree_sum.h's tree, then into C
         thread_local std::vector<float> parts;
-        parts.resize(size_t(batches * mi * nj));
+        parts.resize(size_t(batches * x.mi * x.nj));
         for (int64_t b = 0; b < batches; ++b) {
-          const auto [a, bb] = operands(b);
-          tile_product(a, bb, i0, j0, mi, nj, K, false, parts.data() + b * mi * nj, nj);
+          const auto [a, bb] = t.operands(*this, A, B, b);
+          tile_product(a, bb, x.i0, x.j0, x.mi, x.nj, K, false, parts.data() + b * x.mi * x.nj, x.nj);
         }
-        tree_sum(parts.data(), batches, mi * nj);
-        for (int64_t i = 0; i < mi; ++i) {
-          float* row = C + (i0 + i) * lc + j0;
-          const float* total = parts.data() + i * nj;
-          for (int64_t j = 0; j < nj; ++j) row[j] = accumulate ? row[j] + total[j] : total[j];
-        }
+        tree_sum(parts.data(), batches, x.mi * x.nj);
+        store_sums(parts.data(), x.nj, C + x.i0 * t.lc + x.j0, t.lc, x.mi, x.nj, accumulate);
         continue;
       }
       for (int64_t b = first; b < last; ++b) {
-        const auto [a, bb] = operands(b);
-        float* c = C + (sum_batches ? 0 : b * stride_c) + i0 * lc + j0;
-        tile_product(a, bb, i0, j0, mi, nj, K, accumulate || (sum_batches && b > first), c, lc);
+        const auto [a, bb] = t.operands(*this, A, B, b);
+        float* c = C + (sum_batches ? 0 : b * stride_c) + x.i0 * t.lc + x.j0;
+        tile_product(a, bb, x.i0, x.j0, x.mi, x.nj, K, accumulate || (sum_batches && b > first), c, t.lc);
       }
     }
   });
