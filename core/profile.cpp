@@ -57,8 +57,6 @@ ProductTimer::~ProductTimer() {
   if (start_ >= 0.0) g_products.fetch_add((now_seconds() - start_) * threads_);
 }
 
-double profile_product_seconds() { return g_products.load(); }
-
 StageTimer::StageTimer(const char* name) {
   if (!g_enabled || !name) return;
   name_ = name;

@@ -55,10 +55,9 @@ class ParallelTimer {
   std::vector<double> busy_;
 };
 
-// core/gemm.h's hook: the thread-seconds inside matrix products (Gemm::run). A product called
-// outside parallel loops holds all T threads for its wall time (its waits included), one called
-// inside a loop's chunk holds its thread. profile_product_seconds(): the total since
-// profile_reset(), over all threads.
+// core/gemm.h's hook: the thread-seconds inside matrix products (Gemm::run), counted in the
+// enclosing stages. A product called outside parallel loops holds all T threads for its wall time
+// (its waits included), one called inside a loop's chunk holds its thread.
 class ProductTimer {
  public:
   ProductTimer();
@@ -70,7 +69,6 @@ class ProductTimer {
   double start_ = -1.0;  // negative when not timing
   int threads_ = 1;
 };
-double profile_product_seconds();
 
 class StageTimer {
  public:

@@ -179,7 +179,6 @@ struct StepTiming {
   double seconds = 0.0;
   std::vector<StageTime> stages;  // as profile_read() gives them
   BatchTraffic traffic;           // this step's sums across ranks (mpirun)
-  double products = 0.0;          // thread-seconds in core/gemm.h's products, divided by T
 };
 
 // Shapes [lo, hi) of a batch: this rank's shard under mpirun.
@@ -228,6 +227,23 @@ static std::vector<StageTime> ordered_stages(const StepTiming& step) {
   return out;
 }
 
+// ordered_stages with the products in seconds (thread-seconds / T), and the column sums: the
+// table `qloss bench` prints and writes.
+struct StageTable {
+  std::vector<StageTime> rows;
+  StageTime total;
+};
+static StageTable stage_table(const StepTiming& step, int64_t threads) {
+  StageTable t{ordered_stages(step), StageTime{"total", step.seconds}};
+  for (StageTime& s : t.rows) {
+    s.products /= double(threads);
+    t.total.serial += s.serial;
+    t.total.waiting += s.waiting;
+    t.total.products += s.products;
+  }
+  return t;
+}
+
 static void write_step_json(const StepOptions& o, const BenchInput& in, const std::vector<StepTiming>& steps,
                             const StepTiming& mid, double med, const StepFlops& flops, double sgemm, double rss_mb,
                             int64_t params) {
@@ -258,24 +274,22 @@ static void write_step_json(const StepOptions& o, const BenchInput& in, const st
   j.set("min_s", Json::number(fastest->seconds));
   j.set("max_s", Json::number(slowest->seconds));
   Json stages = Json::object(), serial = Json::object(), waiting = Json::object(), products = Json::object();
-  double serial_total = 0.0, waiting_total = 0.0;
-  for (const StageTime& s : ordered_stages(mid)) {
+  const StageTable table = stage_table(mid, o.threads);
+  for (const StageTime& s : table.rows) {
     stages.set(s.name, Json::number(s.seconds));
     serial.set(s.name, Json::number(s.serial));
     waiting.set(s.name, Json::number(s.waiting));
-    products.set(s.name, Json::number(s.products / double(o.threads)));
-    serial_total += s.serial;
-    waiting_total += s.waiting;
+    products.set(s.name, Json::number(s.products));
   }
   j.set("median_step_s", Json::number(mid.seconds));
   j.set("stages_s", stages);
   j.set("stages_serial_s", serial);
   j.set("stages_waiting_s", waiting);
   j.set("stages_products_s", products);
-  j.set("median_step_serial_s", Json::number(serial_total));
-  j.set("median_step_waiting_s", Json::number(waiting_total));
-  j.set("median_step_products_s", Json::number(mid.products));
-  j.set("gflops_in_products", Json::number(flops.executed / mid.products * 1e-9));
+  j.set("median_step_serial_s", Json::number(table.total.serial));
+  j.set("median_step_waiting_s", Json::number(table.total.waiting));
+  j.set("median_step_products_s", Json::number(table.total.products));
+  j.set("gflops_in_products", Json::number(flops.executed / table.total.products * 1e-9));
   j.set("flop_naive", Json::number(flops.naive));
   j.set("flop_executed", Json::number(flops.executed));
   j.set("gflops_naive", Json::number(flops.naive / med * 1e-9));
@@ -333,8 +347,7 @@ static int step_mode(const StepOptions& o) {
       v = train_step(model, opt, mine[size_t(i % 2)], uv, weights, Reduction::PaperSum, where, InjectNan::None,
                      std::nullopt, Update::InBackward, shard);
     }
-    StepTiming s{seconds_since(t0), profile_read(), traffic_since(before),
-                 profile_product_seconds() / double(o.threads)};  // v: the whole batch's loss
+    StepTiming s{seconds_since(t0), profile_read(), traffic_since(before)};  // v: the whole batch's loss
     std::printf("%-7s %3lld  %8.3f s  ", i < o.warmup ? "warm-up" : "step", (long long)(i + 1), s.seconds);
     for (const auto& [name, value] : v.terms) std::printf(" %s %.5g", name.c_str(), value);
     std::printf("\n");
@@ -356,28 +369,24 @@ static int step_mode(const StepOptions& o) {
   std::printf("\nstep time   median %.3f s   min %.3f s   max %.3f s   (%lld steps)\n\n", med, sorted.front().seconds,
               sorted.back().seconds, (long long)o.steps);
   std::printf("stage of the median step   seconds    share    serial   waiting  products\n");
-  double serial_total = 0.0, waiting_total = 0.0, products_total = 0.0;
-  for (const StageTime& s : ordered_stages(mid)) {
-    const double products = s.products / double(o.threads);
+  const StageTable table = stage_table(mid, o.threads);
+  for (const StageTime& s : table.rows)
     std::printf("  %-24s %8.3f  %6.1f %%  %8.3f  %8.3f  %8.3f\n", s.name.c_str(), s.seconds,
-                100.0 * s.seconds / mid.seconds, s.serial, s.waiting, products);
-    serial_total += s.serial;
-    waiting_total += s.waiting;
-    products_total += products;
-  }
-  std::printf("  %-24s %8.3f  %6.1f %%  %8.3f  %8.3f  %8.3f\n\n", "total", mid.seconds, 100.0, serial_total,
-              waiting_total, products_total);
+                100.0 * s.seconds / mid.seconds, s.serial, s.waiting, s.products);
+  const StageTime& all = table.total;
+  std::printf("  %-24s %8.3f  %6.1f %%  %8.3f  %8.3f  %8.3f\n\n", "total", all.seconds, 100.0, all.serial,
+              all.waiting, all.products);
   std::printf("work     %.1f GFLOP per step naive (the composed model), %.1f GFLOP executed\n", flops.naive * 1e-9,
               flops.executed * 1e-9);
   std::printf("speed    %.1f GFLOP/s executed (%.1f naive) = %.1f %% of sgemm, %.1f GFLOP/s (2048^3 through core "
               "matmul, threads %lld)\n",
               flops.executed / med * 1e-9, flops.naive / med * 1e-9, 100.0 * flops.executed / med * 1e-9 / sgemm, sgemm,
               (long long)o.threads);
-  const double at_sgemm = flops.executed * 1e-9 / sgemm + (mid.seconds - mid.products);
+  const double at_sgemm = flops.executed * 1e-9 / sgemm + (mid.seconds - all.products);
   std::printf("products %.3f s of the median step in core/gemm.h's products (thread-seconds / %lld), %.1f GFLOP/s\n"
               "         executed inside them; the rest %.3f s. At sgemm speed the products would take %.3f s:\n"
               "         a %.3f s step, %.1f %% of sgemm.\n",
-              mid.products, (long long)o.threads, flops.executed / mid.products * 1e-9, mid.seconds - mid.products,
+              all.products, (long long)o.threads, flops.executed / all.products * 1e-9, mid.seconds - all.products,
               flops.executed * 1e-9 / sgemm, at_sgemm, 100.0 * flops.executed * 1e-9 / at_sgemm / sgemm);
   std::printf("memory   peak RSS %.0f MB (the process's high-water mark over the steps)\n", rss_mb);
   if (ranks > 1)

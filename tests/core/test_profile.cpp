@@ -91,7 +91,6 @@ TEST_CASE("profile: the thread-seconds in products are counted in the stage that
   CHECK(with.products > 0.0);
   CHECK(with.products <= 2.0 * with.seconds * 1.001);  // a product outside loops holds both threads
   CHECK(without.products == 0.0);
-  CHECK(profile_product_seconds() == doctest::Approx(with.products));
   set_num_threads(before);
 }
 
