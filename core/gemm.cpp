@@ -34,6 +34,7 @@
 #include <immintrin.h>
 #endif
 
+#include "core/buffer.h"
 #include "core/parallel.h"
 #include "core/profile.h"
 #include "core/tree_sum.h"
@@ -278,7 +279,7 @@ static void store_sums(const float* total, int64_t lt, float* c, int64_t lc, int
 // row blocks; then into C. Each element's chain and its tree are those of the tile-at-a-time path.
 static void spread_batch_sum(const Gemm& g, const Tiling& t, const float* A, const float* B, float* C) {
   const int64_t N = g.N, size = g.M * N;
-  std::vector<float> parts(size_t(g.batches * size));
+  Floats parts(size_t(g.batches * size));  // every job writes its tile from zero
   parallel_for(t.count * g.batches, 1, [&](int64_t begin, int64_t end) {
     for (int64_t job = begin; job < end; ++job) {
       const int64_t b = job / t.count;

@@ -5,6 +5,7 @@
 #include <array>
 
 #include "core/autograd.h"
+#include "core/buffer.h"
 #include "core/gemm.h"
 #include "core/ops.h"
 #include "nn/bn_kernels.h"
@@ -84,7 +85,7 @@ static BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_
           return d * d;
         });
       });
-  std::vector<float> a(size_t(B * C * L));
+  Floats a(size_t(B * C * L));  // activate writes all of it
   activate(x, t, B, C, L, a.data());
   columns({.M = Cout, .N = L, .K = C, .accumulate = false}, B, L, C, Cout).run(W, a.data(), y);
   if (bias) add_channel_bias(y, bias, B, Cout, L);
@@ -99,7 +100,7 @@ static void bn_relu_conv_backward(const BnReluConvSaved& s, const float* g, floa
                                   float* ggamma, float* gbeta) {
   const int64_t B = s.B, C = s.C, L = s.L, Cout = s.Cout, runs = s.runs, Lr = L / runs;
   const float* X = s.x.data();
-  std::vector<float> a(size_t(B * C * L));
+  Floats a(size_t(B * C * L));  // activate writes all of it
   activate(X, s.t, B, C, L, a.data());
   if (gw) {  // the shapes' products in the tree
     Gemm d = per_shape({.trans_b = true, .M = Cout, .N = C, .K = Lr}, B, L, runs, Cout, C, 0);
@@ -109,7 +110,7 @@ static void bn_relu_conv_backward(const BnReluConvSaved& s, const float* g, floa
   if (gbias) add_channel_sums(g, gbias, B, Cout, L, runs);
   if (!gx && !ggamma && !gbeta) return;
   // dz = (Wᵀ g) · [a > 0] in its own buffer, masked in the pass that sums [Σ dz | Σ dz x̂].
-  std::vector<float> dz(size_t(B * C * L));
+  Floats dz(size_t(B * C * L));  // the product writes all of it
   columns({.trans_a = true, .M = C, .N = L, .K = Cout, .accumulate = false}, B, L, Cout, C).run(s.weight.data(), g, dz.data());
   std::vector<double> sums(size_t(2 * C), 0.0);
   parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
