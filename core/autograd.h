@@ -34,6 +34,33 @@ class NoGradGuard {
   bool previous_;
 };
 
+// Grad mode set to `on` within its scope. Grad mode is per thread: a parallel job that records ops
+// takes its caller's mode with this.
+class GradModeScope {
+ public:
+  explicit GradModeScope(bool on);
+  ~GradModeScope();
+  GradModeScope(const GradModeScope&) = delete;
+  GradModeScope& operator=(const GradModeScope&) = delete;
+ private:
+  bool previous_;
+};
+
+// Ops recorded within its scope (on this thread) belong to group `id` >= 0. A group is a promise of
+// the code that records it: its nodes share no input that requires grad with another group's
+// nodes, and need nothing else that is shared (an MPI sum, say) — like the decoder's patches, each
+// with its own parameters and its own copy of the latent. The reverse sweep may then run the
+// backward of several groups at once, one thread each (reverse_sweep in autograd.cpp).
+class NodeGroup {
+ public:
+  explicit NodeGroup(int id);
+  ~NodeGroup();
+  NodeGroup(const NodeGroup&) = delete;
+  NodeGroup& operator=(const NodeGroup&) = delete;
+ private:
+  int previous_;
+};
+
 // Attach the backward of op `op` to `out` if grad mode is on and any input requires grad.
 void record(Tensor& out, Op op, std::vector<Tensor> inputs,
             std::function<void(TensorImpl& out)> backward);
@@ -49,6 +76,10 @@ float* grad_or_null(const Tensor& t);
 // A leaf that received no gradient is still handed over (its grad is empty).
 using LeafHook = std::function<void(TensorImpl& leaf)>;
 void backward(const Tensor& root, const LeafHook& on_leaf);
+
+// The groups the reverse sweep from `root` would run at once with `threads` threads, wave by wave
+// (a wave's group ids in the sweep's order); nothing runs. For tests and for reading a graph.
+std::vector<std::vector<int>> backward_waves(const Tensor& root, int threads);
 
 // A new leaf that shares nothing with the graph: same values, no gradient history.
 Tensor detach(const Tensor& x);

@@ -19,13 +19,15 @@ inline void set_num_threads(int n) { omp_set_num_threads(n < 1 ? 1 : n); }
 
 // Calls body(begin, end) for the chunks [0, grain), [grain, 2 grain), ... of [0, n).
 // body must not throw (exceptions cannot leave an OpenMP region): validate before the loop.
+// Called inside another loop's chunk (a job that runs whole ops: a decoder patch, one group of
+// the reverse sweep), the loop runs on that chunk's thread alone.
 template <class Body>
 void parallel_for(int64_t n, int64_t grain, Body&& body) {
   if (n <= 0) return;
   if (grain < 1) grain = 1;
   const int64_t chunks = (n + grain - 1) / grain;
   ParallelTimer timer(chunks > 1 && omp_get_max_threads() > 1);  // bench's serial and waiting seconds
-#pragma omp parallel if (chunks > 1)
+#pragma omp parallel if (chunks > 1 && !omp_in_parallel())
   {
     const double start = timer.on() ? ParallelTimer::now() : 0.0;
 #pragma omp for schedule(static) nowait

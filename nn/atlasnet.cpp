@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 
 #include "core/autograd.h"
+#include "core/buffer.h"
+#include "core/batch_comm.h"
 #include "core/error.h"
 #include "core/gemm.h"
 #include "core/ops.h"
@@ -17,12 +20,12 @@
 
 namespace qloss {
 
-PointGenCon::PointGenCon(int64_t c) : input(c, c), hidden1(c, c / 2), hidden2(c / 2, c / 4), hidden3(c / 4, 3) {
-  register_module("conv1", input.conv);
-  register_module("conv2", hidden1.conv);
+PointGenCon::PointGenCon(int64_t c) : front(c, c, c / 2), hidden2(c / 2, c / 4), hidden3(c / 4, 3) {
+  register_module("conv1", front.conv1);
+  register_module("conv2", front.conv2);
   register_module("conv3", hidden2.conv);
   register_module("conv4", hidden3.conv);
-  register_module("bn1", hidden1.bn);
+  register_module("bn1", front.bn);
   register_module("bn2", hidden2.bn);
   register_module("bn3", hidden3.bn);
 }
@@ -116,10 +119,55 @@ Tensor patch_input_reference(const Tensor& uv, const Tensor& z, const Conv1d& co
   return conv.forward(concat({uv, zrep}, 1));
 }
 
+// ---- patch_front: conv1 on [uv; z], then bn1 → ReLU → conv2, with h = conv1's output (1, C, P)
+// recomputed in the backward (patch_input_forward: a pass and a B x C product) instead of stored.
+
+struct PatchFrontSaved {
+  PatchInputSaved input;      // uv, z, conv1
+  Tensor weight, bias, gamma;  // conv2 and bn1's γ
+  BnTerms t;                   // bn1 over h
+  BnReluConvShape shape;
+};
+
+Tensor patch_front(const Tensor& uv, const Tensor& z, const Conv1d& conv1, BatchNorm& bn, const Conv1d& conv2) {
+  const int64_t B = z.size(0), L = z.size(1), P = uv.size(2), C = conv1.out_channels, Cin = conv1.in_channels;
+  QLOSS_CHECK(uv.rank() == 3 && uv.size(0) == 1 && uv.size(1) == 2 && z.rank() == 2 && Cin == L + 2 && P % B == 0 &&
+                  bn.channels == C && conv2.in_channels == C,
+              "patch_front: uv ", uv.shape().str(), " and latent ", z.shape().str(), " do not fit a conv of ", Cin,
+              " input channels, a BN of ", bn.channels, " and a conv ", conv2.weight.shape().str());
+  const int64_t Cout = conv2.out_channels;
+  PatchFrontSaved saved{{uv, z, conv1.weight, conv1.bias, B, L, P, C, Cin, P / B},
+                        conv2.weight, conv2.bias, bn.weight, {}, {1, C, P, Cout, B}};
+  Floats h(size_t(C * P));  // patch_input_forward writes all of it
+  patch_input_forward(saved.input, h.data());
+  Tensor y = empty_like_shape({1, Cout, P});
+  const float* bias = conv2.bias.defined() ? conv2.bias.data() : nullptr;
+  saved.t = bn_relu_conv_forward(h.data(), 1, C, P, B, bn_layer(bn), conv2.weight.data(), bias, Cout, y.data());
+  std::vector<Tensor> inputs{uv, z, conv1.weight, conv2.weight, bn.weight, bn.bias};
+  if (conv1.bias.defined()) inputs.push_back(conv1.bias);
+  if (conv2.bias.defined()) inputs.push_back(conv2.bias);
+  record(y, Op::patch_front, inputs, [s = std::move(saved), beta = bn.bias](TensorImpl& out) {
+    const PatchInputSaved& in = s.input;
+    Floats h(size_t(in.C * in.P));
+    patch_input_forward(in, h.data());
+    std::vector<float> dh(size_t(in.C * in.P), 0.0f);  // the backward accumulates into it
+    bn_relu_conv_backward(s.shape, s.t, h.data(), s.weight.data(), s.gamma.data(), out.grad.data(), dh.data(),
+                          grad_or_null(s.weight), s.bias.defined() ? grad_or_null(s.bias) : nullptr,
+                          grad_or_null(s.gamma), grad_or_null(beta));
+    patch_input_backward(in, dh.data(), grad_or_null(in.uv), grad_or_null(in.z), grad_or_null(in.weight),
+                         in.bias.defined() ? grad_or_null(in.bias) : nullptr);
+  });
+  return y;
+}
+
+Tensor patch_front_reference(const Tensor& uv, const Tensor& z, const Conv1d& conv1, BatchNorm& bn,
+                             const Conv1d& conv2) {
+  return bn_relu_conv(patch_input(uv, z, conv1), bn, conv2, z.size(0));
+}
+
 Tensor PointGenCon::forward(const Tensor& uv, const Tensor& z) {
   const int64_t B = z.size(0);
-  Tensor h = input.forward(uv, z);  // conv1 on [uv; z]           (1, c, B M)
-  h = hidden1.forward(h, B);        // bn1, ReLU, conv2           (1, c/2, B M)
+  Tensor h = front.forward(uv, z);  // conv1 on [uv; z], bn1, ReLU, conv2   (1, c/2, B M)
   h = hidden2.forward(h, B);        // bn2, ReLU, conv3           (1, c/4, B M)
   h = hidden3.forward(h, B);        // bn3, ReLU, conv4           (1, 3, B M)
   return tanh(h);
@@ -158,8 +206,11 @@ Tensor AtlasNetDecoder::forward(const Tensor& z, Rng* uv_rng, const BatchShard& 
   QLOSS_CHECK(first >= 0 && first + B <= global, "AtlasNet: shapes [", first, ", ", first + B, ") of a batch of ",
               global);
   const std::vector<float> grid = uv_rng ? std::vector<float>() : grid_uv(M);
-  std::vector<Tensor> outs;
-  for (auto& patch : patches) {
+  // Each patch its own uv and its own copy of z (reshape copies), drawn and made here in patch
+  // order; then the patches, which share nothing else: all but count mod T of them one per thread, each
+  // on its thread alone (core/parallel.h runs nested loops serially), and the rest over all threads.
+  std::vector<Tensor> uvs, zs, outs(static_cast<size_t>(count));
+  for (int64_t p = 0; p < count; ++p) {
     // uv (1, 2, B M): column b M + m; drawn per shape of the global batch in the order
     // u_0..u_{M-1}, v_0..v_{M-1}; shape b of the shard is shape first + b of the batch.
     std::vector<float> uv(size_t(2 * P));
@@ -170,8 +221,28 @@ Tensor AtlasNetDecoder::forward(const Tensor& z, Rng* uv_rng, const BatchShard& 
         if (b >= 0 && b < B) uv[size_t((i / M) * P + b * M + i % M)] = value;
       }
     }
-    outs.push_back(patch->forward(Tensor::from({1, 2, P}, std::move(uv)), z));  // (1, 3, B M)
+    uvs.push_back(Tensor::from({1, 2, P}, std::move(uv)));
+    zs.push_back(reshape(z, {B, latent}));
   }
+  const bool apart = batch_comm().size() == 1;  // MPI ranks: their BN sums are calls in one order
+  const int64_t T = omp_in_parallel() ? 1 : num_threads(), together = apart && T > 1 ? count / T * T : 0;
+  const bool grad = grad_enabled();
+  std::vector<std::exception_ptr> failed(static_cast<size_t>(count));
+  auto run = [&](int64_t p) {
+    NodeGroup group(apart ? int(p) : -1);  // the backward may run patches at once too
+    outs[size_t(p)] = patches[size_t(p)]->forward(uvs[size_t(p)], zs[size_t(p)]);  // (1, 3, B M)
+  };
+  parallel_for(together, 1, [&](int64_t p0, int64_t p1) {  // one thread per patch: no exceptions out
+    GradModeScope mode(grad);
+    for (int64_t p = p0; p < p1; ++p) try {
+        run(p);
+      } catch (...) {
+        failed[size_t(p)] = std::current_exception();
+      }
+  });
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
+  for (int64_t p = together; p < count; ++p) run(p);  // the rest, each over all threads
   // (1, 3, patches B M), columns (patch, b, m) -> (B, patches M, 3)
   const Tensor y = permute(reshape(concat(outs, 2), {3, count, B, M}), {2, 1, 3, 0});
   return reshape(y, {B, count * M, 3});

@@ -18,7 +18,7 @@ namespace qloss {
 struct BnReluConvSaved {
   Tensor x, weight, bias, gamma;
   BnTerms t;
-  int64_t B, C, L, Cout, runs;
+  BnReluConvShape shape;
 };
 
 // The weight gradient's products, a sum over columns, one per shape: with runs = 1 one per b; with
@@ -64,8 +64,8 @@ static Gemm columns(Gemm g, int64_t B, int64_t L, int64_t rows_b, int64_t rows_c
   return g;
 }
 
-static BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_t L, int64_t runs, const BnLayer& bn,
-                                    const float* W, const float* bias, int64_t Cout, float* y) {
+BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_t L, int64_t runs, const BnLayer& bn,
+                             const float* W, const float* bias, int64_t Cout, float* y) {
   const int64_t Lr = L / runs;
   auto per_channel = [&](auto f) {  // Σ over (b, l) of f(value, c), per shape; one thread per channel
     std::vector<double> s(static_cast<size_t>(C), 0.0);
@@ -96,12 +96,12 @@ static BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_
 //   dW = Σ_b g_b a_bᵀ,  dbias = Σ g,  dz = (Wᵀ g) · [a > 0],
 //   dγ = Σ dz x̂,  dβ = Σ dz,  dx = γ rstd (dz − Σdz/n − x̂ Σ(dz x̂)/n)   (eval: dx = γ rstd dz).
 // Every gradient pointer accumulates and may be null.
-static void bn_relu_conv_backward(const BnReluConvSaved& s, const float* g, float* gx, float* gw, float* gbias,
-                                  float* ggamma, float* gbeta) {
+void bn_relu_conv_backward(const BnReluConvShape& s, const BnTerms& t, const float* X, const float* W,
+                           const float* gamma, const float* g, float* gx, float* gw, float* gbias, float* ggamma,
+                           float* gbeta) {
   const int64_t B = s.B, C = s.C, L = s.L, Cout = s.Cout, runs = s.runs, Lr = L / runs;
-  const float* X = s.x.data();
   Floats a(size_t(B * C * L));  // activate writes all of it
-  activate(X, s.t, B, C, L, a.data());
+  activate(X, t, B, C, L, a.data());
   if (gw) {  // the shapes' products in the tree
     Gemm d = per_shape({.trans_b = true, .M = Cout, .N = C, .K = Lr}, B, L, runs, Cout, C, 0);
     d.sum_batches = true;
@@ -111,11 +111,11 @@ static void bn_relu_conv_backward(const BnReluConvSaved& s, const float* g, floa
   if (!gx && !ggamma && !gbeta) return;
   // dz = (Wᵀ g) · [a > 0] in its own buffer, masked in the pass that sums [Σ dz | Σ dz x̂].
   Floats dz(size_t(B * C * L));  // the product writes all of it
-  columns({.trans_a = true, .M = C, .N = L, .K = Cout, .accumulate = false}, B, L, Cout, C).run(s.weight.data(), g, dz.data());
+  columns({.trans_a = true, .M = C, .N = L, .K = Cout, .accumulate = false}, B, L, Cout, C).run(W, g, dz.data());
   std::vector<double> sums(size_t(2 * C), 0.0);
   parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
     for (int64_t c = c0; c < c1; ++c) {
-      const double mean = s.t.mean[size_t(c)], rstd = s.t.rstd[size_t(c)];
+      const double mean = t.mean[size_t(c)], rstd = t.rstd[size_t(c)];
       const std::array<double, 2> sc = lane_sums<2>(B * runs, Lr, [&](int64_t j, int64_t l) {
         const size_t i = size_t(((j / runs) * C + c) * L + (j % runs) * Lr + l);
         const float d = a[i] > 0.0f ? dz[i] : 0.0f;  // ReLU's gradient, written back for gx below
@@ -126,8 +126,8 @@ static void bn_relu_conv_backward(const BnReluConvSaved& s, const float* g, floa
       sums[size_t(C + c)] = sc[1];
     }
   });
-  const BnGrad d = bn_grad(s.t, sums, s.gamma.data(), ggamma, gbeta);
-  if (gx) bn_add_input_grad(s.t, d, dz.data(), X, B, C, L, gx);
+  const BnGrad d = bn_grad(t, sums, gamma, ggamma, gbeta);
+  if (gx) bn_add_input_grad(t, d, dz.data(), X, B, C, L, gx);
 }
 
 Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv, int64_t runs) {
@@ -138,13 +138,14 @@ Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv, int64_t 
               " runs per row do not fit an input of shape ", x.shape().str());
   Tensor y = empty_like_shape({B, Cout, L});
   const float* bias = conv.bias.defined() ? conv.bias.data() : nullptr;
-  BnReluConvSaved saved{x, conv.weight, conv.bias, bn.weight, {}, B, C, L, Cout, runs};
+  BnReluConvSaved saved{x, conv.weight, conv.bias, bn.weight, {}, {B, C, L, Cout, runs}};
   saved.t = bn_relu_conv_forward(x.data(), B, C, L, runs, bn_layer(bn), conv.weight.data(), bias, Cout, y.data());
   std::vector<Tensor> inputs{x, conv.weight, bn.weight, bn.bias};
   if (conv.bias.defined()) inputs.push_back(conv.bias);
   record(y, Op::bn_relu_conv, inputs, [s = std::move(saved), beta = bn.bias](TensorImpl& out) {
-    bn_relu_conv_backward(s, out.grad.data(), grad_or_null(s.x), grad_or_null(s.weight),
-                          s.bias.defined() ? grad_or_null(s.bias) : nullptr, grad_or_null(s.gamma), grad_or_null(beta));
+    bn_relu_conv_backward(s.shape, s.t, s.x.data(), s.weight.data(), s.gamma.data(), out.grad.data(),
+                          grad_or_null(s.x), grad_or_null(s.weight), s.bias.defined() ? grad_or_null(s.bias) : nullptr,
+                          grad_or_null(s.gamma), grad_or_null(beta));
   });
   return y;
 }

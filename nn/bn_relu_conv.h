@@ -9,6 +9,7 @@
 // side; BN's statistics, running update and dx are bn_kernels.h's.
 #pragma once
 #include "nn/batchnorm.h"
+#include "nn/bn_kernels.h"
 #include "nn/layers.h"
 
 namespace qloss {
@@ -21,5 +22,18 @@ Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv, int64_t 
 // The same layer from the modules, conv.forward(relu(bn.forward(x))): the test oracle
 // (tests/nn/test_fused.cpp). Updates bn like the fused op.
 Tensor bn_relu_conv_reference(const Tensor& x, BatchNorm& bn, const Conv1d& conv);
+
+// The op's two halves on bare buffers, for a fused op that contains this layer (patch_front,
+// nn/atlasnet.h). x (B, C, L) with `runs` runs per row as above; W (Cout, C).
+struct BnReluConvShape {
+  int64_t B, C, L, Cout, runs;
+};
+// y (B, Cout, L) = W ReLU(BN(x)) + bias (bias may be null); returns the BN terms the backward needs.
+BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_t L, int64_t runs, const BnLayer& bn,
+                             const float* W, const float* bias, int64_t Cout, float* y);
+// From g = dL/dy: every gradient pointer accumulates and may be null.
+void bn_relu_conv_backward(const BnReluConvShape& s, const BnTerms& t, const float* x, const float* W,
+                           const float* gamma, const float* g, float* gx, float* gw, float* gbias, float* ggamma,
+                           float* gbeta);
 
 }  // namespace qloss

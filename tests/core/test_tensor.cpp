@@ -6,6 +6,8 @@
 #include "core/autograd.h"
 #include "core/error.h"
 #include "core/ops.h"
+#include "core/parallel.h"
+#include "core/rng.h"
 
 namespace qloss::test {
 
@@ -88,6 +90,73 @@ TEST_CASE("tensor: backward with a leaf hook hands over each leaf once, its grad
     CHECK(grad == (leaf == a.impl() ? ga : leaf == b.impl() ? gb : gc));
   }
   CHECK_THROWS_WITH(backward(unused, [](TensorImpl&) {}), doctest::Contains("one-element result"));
+}
+
+// Groups (NodeGroup) whose backwards may run at once, one per thread: five "patches", each its own
+// weight and its own copy of a shared input, as the decoder builds them. The sweep pairs them up at
+// 2 threads; the gradients and the order in which leaves reach the hook are those of 1 thread.
+struct GroupedRun {
+  std::vector<std::vector<float>> grads;  // x's, then each group's weight's
+  std::vector<int> hooked;                // leaves in the order the hook got them: x 0, weights 1..5, w 6
+  std::vector<std::vector<int>> waves;    // backward_waves at 2 threads
+};
+
+// shared_weight: every group's first op also multiplies by one more leaf w, so that any two groups
+// write w's gradient (a wave may start inside a group, once its nodes that conflict have run: here
+// the last to run); chained: group g also takes group g − 1's output, so each waits for the next.
+static GroupedRun grouped_run(int threads, bool shared_weight, bool chained) {
+  const int before = num_threads();
+  set_num_threads(threads);
+  const int64_t n = 3000;  // several parallel chunks per op
+  Rng rng(5, 0);
+  auto values = [&] {
+    std::vector<float> v(static_cast<size_t>(n));
+    for (float& x : v) x = rng.normal();
+    return v;
+  };
+  Tensor x = Tensor::from({n}, values(), true), w = Tensor::from({n}, values(), true);
+  std::vector<Tensor> weights, outs;
+  for (int g = 0; g < 5; ++g) {
+    weights.push_back(Tensor::from({n}, values(), true));
+    Tensor xg = reshape(x, {n});  // a copy per group, outside the group
+    if (chained && g > 0) xg = add(xg, outs.back());
+    NodeGroup group(g);
+    if (shared_weight) xg = mul(xg, w);  // the group's first op: its backward runs last
+    Tensor h = tanh(mul(xg, weights.back()));
+    outs.push_back(mul(h, add_scalar(h, 0.5f)));
+  }
+  Tensor loss = sum(concat(outs, 0));
+  GroupedRun r;
+  r.waves = backward_waves(loss, 2);
+  std::vector<TensorImpl*> leaves{x.impl()};
+  for (const Tensor& wg : weights) leaves.push_back(wg.impl());
+  leaves.push_back(w.impl());
+  backward(loss, [&](TensorImpl& leaf) {
+    r.hooked.push_back(int(std::find(leaves.begin(), leaves.end(), &leaf) - leaves.begin()));
+  });
+  r.grads.push_back(x.grad());
+  for (const Tensor& wg : weights) r.grads.push_back(wg.grad());
+  if (shared_weight) r.grads.push_back(w.grad());
+  set_num_threads(before);
+  return r;
+}
+
+TEST_CASE("tensor: node groups run their backwards at once with the plain sweep's bits and hook order") {
+  const GroupedRun one = grouped_run(1, false, false), two = grouped_run(2, false, false);
+  CHECK(two.waves == std::vector<std::vector<int>>{{4, 3}, {2, 1}});  // group 0 alone runs as usual
+  CHECK(one.grads == two.grads);
+  CHECK(one.hooked == two.hooked);
+  CHECK(one.hooked.size() == 6);
+}
+
+TEST_CASE("tensor: groups that share a gradient buffer or need each other's gradient never run at once") {
+  const GroupedRun shared1 = grouped_run(1, true, false), shared2 = grouped_run(2, true, false);
+  CHECK(shared2.waves.empty());  // every pair writes w's gradient
+  CHECK(shared1.grads == shared2.grads);
+  const GroupedRun chained1 = grouped_run(1, false, true), chained2 = grouped_run(2, false, true);
+  CHECK(chained2.waves.empty());  // group g − 1's output feeds group g
+  CHECK(chained1.grads == chained2.grads);
+  CHECK(chained1.hooked == chained2.hooked);
 }
 
 TEST_CASE("tensor: no-grad scope and detach record nothing") {

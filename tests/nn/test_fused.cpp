@@ -98,6 +98,49 @@ TEST_CASE("patch_input: the factored first decoder layer equals conv on [uv, z]"
   check_close(gb, grad_of(conv.bias), "bias gradient", 1e-4, 1e-6);
 }
 
+// Bit for bit: patch_front recomputes conv1's output in the backward with the same kernel that
+// made it, and runs the two ops' kernels in their order.
+TEST_CASE("patch_front: the patch's front gives the bits of patch_input then bn_relu_conv (train and eval)") {
+  for (const bool training : {true, false}) {
+    CAPTURE(training);
+    const int64_t B = 3, M = 20, L = 9, C = 12, Cout = 5;
+    Rng rng(95, training);
+    Conv1d conv1(L + 2, C), conv2(C, Cout);
+    init_parameters(conv1, InitScheme::PyTorch, rng);
+    init_parameters(conv2, InitScheme::PyTorch, rng);
+    BatchNorm1d bn1(C), bn2(C);
+    randomise_bn(bn1, rng);
+    bn2.weight.values() = bn1.weight.values();
+    bn2.bias.values() = bn1.bias.values();
+    bn2.running_mean.values() = bn1.running_mean.values();
+    bn2.running_var.values() = bn1.running_var.values();
+    bn1.train(training);
+    bn2.train(training);
+    const std::vector<float> uvv = normal_values(2 * B * M, rng), zv = normal_values(B * L, rng),
+                             R = normal_values(Cout * B * M, rng);
+    Tensor z1 = as_tensor(zv, {B, L}).set_requires_grad(true), z2 = as_tensor(zv, {B, L}).set_requires_grad(true);
+    std::vector<Tensor> grads;
+    Tensor fused = patch_front(as_tensor(uvv, {1, 2, B * M}), z1, conv1, bn1, conv2);
+    fused.backward(as_tensor(R, fused.shape()));
+    for (Tensor* p : {&conv1.weight, &conv1.bias, &conv2.weight, &conv2.bias}) {
+      grads.push_back(grad_of(*p));
+      p->zero_grad();
+    }
+    Tensor composed = patch_front_reference(as_tensor(uvv, {1, 2, B * M}), z2, conv1, bn2, conv2);
+    composed.backward(as_tensor(R, composed.shape()));
+    CHECK(fused.values() == composed.values());
+    CHECK(grad_of(z1).values() == grad_of(z2).values());
+    CHECK(grads[0].values() == grad_of(conv1.weight).values());
+    CHECK(grads[1].values() == grad_of(conv1.bias).values());
+    CHECK(grads[2].values() == grad_of(conv2.weight).values());
+    CHECK(grads[3].values() == grad_of(conv2.bias).values());
+    CHECK(grad_of(bn1.weight).values() == grad_of(bn2.weight).values());
+    CHECK(grad_of(bn1.bias).values() == grad_of(bn2.bias).values());
+    CHECK(bn1.running_mean.values() == bn2.running_mean.values());
+    CHECK(bn1.running_var.values() == bn2.running_var.values());
+  }
+}
+
 TEST_CASE("bn_relu_conv: the fused decoder layer equals conv(relu(bn(x))) (train and eval)") {
   for (const bool training : {true, false}) {
     CAPTURE(training);

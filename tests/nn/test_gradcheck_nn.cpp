@@ -85,6 +85,21 @@ static void bn_relu_conv_row(Op op, bool training) {
             2e-2, op);
 }
 
+static void patch_front_row(Op op, bool training) {
+  const int64_t B = 3, M = 4, L = 5, C = 6, Cout = 4;
+  Rng rng(90, training);
+  Conv1d conv1(L + 2, C), conv2(C, Cout);
+  BatchNorm1d bn(C);
+  init_parameters(conv1, InitScheme::PyTorch, rng);
+  init_parameters(conv2, InitScheme::PyTorch, rng);
+  randomise_bn(bn, rng);
+  bn.train(training);
+  gradcheck([&](V in) { return patch_front(in[0], in[1], conv1, bn, conv2); },
+            {random_input({1, 2, B * M}, Domain::Any, rng), random_input({B, L}, Domain::Any, rng), conv1.weight,
+             conv1.bias, bn.weight, bn.bias, conv2.weight, conv2.bias},
+            91, 1e-3f, 2e-3, 2e-2, op);
+}
+
 struct NnRow {
   Op op;
   const char* name;
@@ -105,6 +120,8 @@ static const std::vector<NnRow>& nn_rows() {
       {Op::patch_input, "patch_input", [](Op op) { patch_input_row(op); }},
       {Op::bn_relu_conv, "bn_relu_conv train", [](Op op) { bn_relu_conv_row(op, true); }},
       {Op::bn_relu_conv, "bn_relu_conv eval", [](Op op) { bn_relu_conv_row(op, false); }},
+      {Op::patch_front, "patch_front train", [](Op op) { patch_front_row(op, true); }},
+      {Op::patch_front, "patch_front eval", [](Op op) { patch_front_row(op, false); }},
   };
   return table;
 }
