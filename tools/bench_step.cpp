@@ -133,11 +133,14 @@ StepFlops step_flops(const ModelConfig& c, int64_t B, int64_t N) {
   const double chamfer = 3.0 * b * double(N) * P;
   StepFlops f;
   f.naive = 6.0 * (edge + head + decoder + chamfer) + 2.0 * knn;
-  const double factored_patch_input = 8.0 * b * P * double(c1) + 6.0 * double(c.patches) * b * double(c1 * c.latent);
+  // patch_input: forward and backward of the uv part (8 b P c1) and of W_z z once per shape (6 per
+  // multiply-add); patch_front runs its forward once more in the backward, recomputing conv1's output.
+  const double factored_patch_input = 8.0 * b * P * double(c1) + 6.0 * double(c.patches) * b * double(c1 * c.latent),
+               recomputed_patch_input = 4.0 * b * P * double(c1) + 2.0 * double(c.patches) * b * double(c1 * c.latent);
   const double E = double(c.embedding), W = widths;
   const double factored_head = 2.0 * b * n * W * E + 4.0 * b * n * W * W + 4.0 * E * W * W + 4.0 * b * E * W;
-  f.executed = f.naive - 6.0 * edge + fused_edge - 6.0 * b * P * double(c1 * c1) + factored_patch_input -
-               6.0 * b * n * W * E + factored_head;
+  f.executed = f.naive - 6.0 * edge + fused_edge - 6.0 * b * P * double(c1 * c1) + factored_patch_input +
+               recomputed_patch_input - 6.0 * b * n * W * E + factored_head;
   return f;
 }
 

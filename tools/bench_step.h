@@ -44,13 +44,14 @@ BenchInput bench_input(const std::string& mesh_path, int64_t B, int64_t N, uint6
 // without gradient; the dense Chamfer's GEMM is 3 B N P). For the paper model at B = 4, N = 2500
 // this is 172.3 GFLOP, the baseline README's figure.
 //   executed = naive − 6 B N k Σ_l 2 D_l C_l + Σ_l (l = 1 ? 8 : 12) B N D_l C_l
-//              − 6 B P c1² + 8 B P c1 + 6 patches B c1 L
+//              − 6 B P c1² + 8 B P c1 + 6 patches B c1 L + (4 B P c1 + 2 patches B c1 L)
 //              − 4 B N E W + 4 B N W² + 4 E W² + 4 B E W,   W = Σ_l C_l
 // as qloss runs it. Each fused EdgeConv (nn/edge_conv.h) multiplies per point, not per edge:
 // forward f [W1 − W2 | W2]ᵀ (B N D_l · 2 C_l multiply-adds), backward its weight gradient and,
 // except for the first layer (whose input is data), its input gradient. Each patch's first layer
 // (nn/atlasnet.cpp) is W_uv uv per point (forward and weight gradient, 2 c1 each) plus W_z z once
-// per shape (forward, weight and input gradients, c1 L each). The head's backward (edge_conv.h)
+// per shape (forward, weight and input gradients, c1 L each); its forward runs once more in the
+// backward, where patch_front recomputes conv1's output (the bracket). The head's backward (edge_conv.h)
 // runs through the W x W scatter matrix of its centred input instead of two B N x E x W products:
 // Xcᵀ Xc and Xc M over the points, W S and Wᵀ diag(β) W over the weights, and the argmax rows
 // (B E W, twice). The fused Chamfer search costs 9 FLOP
