@@ -207,8 +207,9 @@ Tensor AtlasNetDecoder::forward(const Tensor& z, Rng* uv_rng, const BatchShard& 
               global);
   const std::vector<float> grid = uv_rng ? std::vector<float>() : grid_uv(M);
   // Each patch its own uv and its own copy of z (reshape copies), drawn and made here in patch
-  // order; then the patches, which share nothing else: all but count mod T of them one per thread, each
-  // on its thread alone (core/parallel.h runs nested loops serially), and the rest over all threads.
+  // order; then the patches, which share nothing else: all but count mod T of them one per
+  // thread, each on its thread alone (core/parallel.h runs nested loops serially), then the rest
+  // over all threads. Any thread count, any split: the same bits.
   std::vector<Tensor> uvs, zs, outs(static_cast<size_t>(count));
   for (int64_t p = 0; p < count; ++p) {
     // uv (1, 2, B M): column b M + m; drawn per shape of the global batch in the order

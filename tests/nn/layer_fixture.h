@@ -9,6 +9,14 @@
 
 namespace qloss::test {
 
+// to's affine and running statistics set to from's: two BNs that start as one.
+inline void copy_bn(BatchNorm& to, const BatchNorm& from) {
+  to.weight.values() = from.weight.values();
+  to.bias.values() = from.bias.values();
+  to.running_mean.values() = from.running_mean.values();
+  to.running_var.values() = from.running_var.values();
+}
+
 // A conv + BN pair with random weights and BN affine (some γ negative: the max must then pick
 // what the composition picks) and random running statistics.
 struct Layer {
@@ -24,10 +32,7 @@ struct Layer {
   }
   void copy_from(const Layer& o) {
     conv.weight.values() = o.conv.weight.values();
-    bn.weight.values() = o.bn.weight.values();
-    bn.bias.values() = o.bn.bias.values();
-    bn.running_mean.values() = o.bn.running_mean.values();
-    bn.running_var.values() = o.bn.running_var.values();
+    copy_bn(bn, o.bn);
   }
   void train(bool on) {
     conv.train(on);

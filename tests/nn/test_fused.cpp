@@ -110,10 +110,7 @@ TEST_CASE("patch_front: the patch's front gives the bits of patch_input then bn_
     init_parameters(conv2, InitScheme::PyTorch, rng);
     BatchNorm1d bn1(C), bn2(C);
     randomise_bn(bn1, rng);
-    bn2.weight.values() = bn1.weight.values();
-    bn2.bias.values() = bn1.bias.values();
-    bn2.running_mean.values() = bn1.running_mean.values();
-    bn2.running_var.values() = bn1.running_var.values();
+    copy_bn(bn2, bn1);
     bn1.train(training);
     bn2.train(training);
     const std::vector<float> uvv = normal_values(2 * B * M, rng), zv = normal_values(B * L, rng),
@@ -152,10 +149,7 @@ TEST_CASE("bn_relu_conv: the fused decoder layer equals conv(relu(bn(x))) (train
     Conv1d conv(C, Cout);
     init_parameters(conv, InitScheme::PyTorch, rng);
     randomise_bn(bn1, rng);
-    bn2.weight.values() = bn1.weight.values();
-    bn2.bias.values() = bn1.bias.values();
-    bn2.running_mean.values() = bn1.running_mean.values();
-    bn2.running_var.values() = bn1.running_var.values();
+    copy_bn(bn2, bn1);
     bn1.train(training);
     bn2.train(training);
     Tensor fused = bn_relu_conv(x1, bn1, conv);
