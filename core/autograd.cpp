@@ -2,7 +2,6 @@
 #include "core/autograd.h"
 
 #include <algorithm>
-#include <exception>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -15,9 +14,6 @@ namespace qloss {
 static thread_local bool g_grad_enabled = true;
 
 bool grad_enabled() { return g_grad_enabled; }
-
-NoGradGuard::NoGradGuard() : previous_(g_grad_enabled) { g_grad_enabled = false; }
-NoGradGuard::~NoGradGuard() { g_grad_enabled = previous_; }
 
 GradModeScope::GradModeScope(bool on) : previous_(g_grad_enabled) { g_grad_enabled = on; }
 GradModeScope::~GradModeScope() { g_grad_enabled = previous_; }
@@ -180,17 +176,28 @@ static Wave find_wave(const Sweep& s, size_t i, int threads) {
 // the last node that uses it. Consecutive groups (NodeGroup) run as waves, one group per thread
 // (find_wave); then the wave is retired in the sweep's order. A wave at 1 thread is never formed,
 // and a wave's arithmetic is the plain sweep's: the same bits at any thread count.
-static void reverse_sweep(const std::shared_ptr<TensorImpl>& root, const LeafHook* on_leaf) {
+static Sweep sweep_from(const std::shared_ptr<TensorImpl>& root, const LeafHook* on_leaf) {
   Sweep s{topological_order(root), on_leaf, {}};
   std::reverse(s.order.begin(), s.order.end());
+  return s;
+}
+
+// The wave that starts at position i, if one does (an empty one otherwise).
+static Wave wave_at(const Sweep& s, size_t i, int threads) {
+  const TensorImpl& t = *s.order[i];
+  return threads > 1 && t.node && t.node->group >= 0 ? find_wave(s, i, threads) : Wave{};
+}
+
+static void reverse_sweep(const std::shared_ptr<TensorImpl>& root, const LeafHook* on_leaf) {
+  Sweep s = sweep_from(root, on_leaf);
   if (on_leaf)
     for (const auto& t : s.order)
       if (t->node)
         for (const auto& in : t->node->inputs)
           if (in->requires_grad && !in->node) ++s.uses[in.get()];
-  const int threads = omp_in_parallel() ? 1 : num_threads();
+  const int threads = threads_here();
   for (size_t i = 0; i < s.order.size();) {
-    const Wave w = threads > 1 && s.order[i]->node && s.order[i]->node->group >= 0 ? find_wave(s, i, threads) : Wave{};
+    const Wave w = wave_at(s, i, threads);
     if (w.groups.empty()) {  // one node, on this thread
       TensorImpl& t = *s.order[i];
       if (t.node) {
@@ -201,22 +208,15 @@ static void reverse_sweep(const std::shared_ptr<TensorImpl>& root, const LeafHoo
       s.order[i++].reset();
       continue;
     }
-    std::vector<std::exception_ptr> failed(w.groups.size());
     {
       StageTimer timer(profile_ops_enabled() ? "backward: groups at once" : nullptr);
-      parallel_for(int64_t(w.groups.size()), 1, [&](int64_t g0, int64_t g1) {
-        for (int64_t g = g0; g < g1; ++g) try {
-            for (size_t j : w.groups[size_t(g)]) {
-              run_node(*s.order[j], false);
-              release(*s.order[j]);
-            }
-          } catch (...) {
-            failed[size_t(g)] = std::current_exception();
-          }
+      parallel_jobs(int64_t(w.groups.size()), [&](int64_t g) {
+        for (size_t j : w.groups[size_t(g)]) {
+          run_node(*s.order[j], false);
+          release(*s.order[j]);
+        }
       });
     }
-    for (const std::exception_ptr& e : failed)
-      if (e) std::rethrow_exception(e);
     for (; i < w.end; ++i) {  // in the sweep's order: the ungrouped nodes run, every node retires
       TensorImpl& t = *s.order[i];
       if (t.node && t.node->backward) {
@@ -232,10 +232,9 @@ static void reverse_sweep(const std::shared_ptr<TensorImpl>& root, const LeafHoo
 std::vector<std::vector<int>> backward_waves(const Tensor& root, int threads) {
   std::vector<std::vector<int>> waves;
   if (!root.defined() || !root.requires_grad() || root.is_leaf()) return waves;
-  Sweep s{topological_order(root.ptr()), nullptr, {}};
-  std::reverse(s.order.begin(), s.order.end());
+  const Sweep s = sweep_from(root.ptr(), nullptr);
   for (size_t i = 0; i < s.order.size();) {
-    const Wave w = threads > 1 && s.order[i]->node && s.order[i]->node->group >= 0 ? find_wave(s, i, threads) : Wave{};
+    const Wave w = wave_at(s, i, threads);
     if (w.groups.empty()) {
       ++i;
       continue;

@@ -22,18 +22,6 @@ namespace qloss {
 
 bool grad_enabled();
 
-// Within its scope no op records a graph (like torch.no_grad()).
-class NoGradGuard {
- public:
-  NoGradGuard();
-  ~NoGradGuard();
-  NoGradGuard(const NoGradGuard&) = delete;
-  NoGradGuard& operator=(const NoGradGuard&) = delete;
-
- private:
-  bool previous_;
-};
-
 // Grad mode set to `on` within its scope. Grad mode is per thread: a parallel job that records ops
 // takes its caller's mode with this.
 class GradModeScope {
@@ -42,8 +30,15 @@ class GradModeScope {
   ~GradModeScope();
   GradModeScope(const GradModeScope&) = delete;
   GradModeScope& operator=(const GradModeScope&) = delete;
+
  private:
   bool previous_;
+};
+
+// Within its scope no op records a graph (like torch.no_grad()).
+class NoGradGuard : public GradModeScope {
+ public:
+  NoGradGuard() : GradModeScope(false) {}
 };
 
 // Ops recorded within its scope (on this thread) belong to group `id` >= 0. A group is a promise of

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <exception>
 
 #include "core/autograd.h"
 #include "core/buffer.h"
@@ -226,23 +225,16 @@ Tensor AtlasNetDecoder::forward(const Tensor& z, Rng* uv_rng, const BatchShard& 
     zs.push_back(reshape(z, {B, latent}));
   }
   const bool apart = batch_comm().size() == 1;  // MPI ranks: their BN sums are calls in one order
-  const int64_t T = omp_in_parallel() ? 1 : num_threads(), together = apart && T > 1 ? count / T * T : 0;
+  const int64_t T = threads_here(), together = apart && T > 1 ? count / T * T : 0;
   const bool grad = grad_enabled();
-  std::vector<std::exception_ptr> failed(static_cast<size_t>(count));
   auto run = [&](int64_t p) {
     NodeGroup group(apart ? int(p) : -1);  // the backward may run patches at once too
     outs[size_t(p)] = patches[size_t(p)]->forward(uvs[size_t(p)], zs[size_t(p)]);  // (1, 3, B M)
   };
-  parallel_for(together, 1, [&](int64_t p0, int64_t p1) {  // one thread per patch: no exceptions out
+  parallel_jobs(together, [&](int64_t p) {  // one thread per patch
     GradModeScope mode(grad);
-    for (int64_t p = p0; p < p1; ++p) try {
-        run(p);
-      } catch (...) {
-        failed[size_t(p)] = std::current_exception();
-      }
+    run(p);
   });
-  for (const std::exception_ptr& e : failed)
-    if (e) std::rethrow_exception(e);
   for (int64_t p = together; p < count; ++p) run(p);  // the rest, each over all threads
   // (1, 3, patches B M), columns (patch, b, m) -> (B, patches M, 3)
   const Tensor y = permute(reshape(concat(outs, 2), {3, count, B, M}), {2, 1, 3, 0});

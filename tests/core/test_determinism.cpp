@@ -2,6 +2,9 @@
 // outputs and gradients. Sizes are chosen to span many chunks and GEMM tiles.
 #include <doctest/doctest.h>
 
+#include <stdexcept>
+#include <string>
+
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "core/parallel.h"
@@ -42,6 +45,30 @@ TEST_CASE("determinism: 1 and 2 threads agree bit for bit") {
   CHECK(one.ga == two.ga);
   CHECK(one.gb == two.gb);
   CHECK(two.ga == again.ga);
+}
+
+// parallel_jobs: every job runs, each once, and the lowest failing job's exception comes out after
+// the loop, at any thread count; inside a job a parallel_for runs on the job's thread alone.
+TEST_CASE("parallel_jobs: all jobs run, the lowest job's exception is rethrown after the loop") {
+  const int before = num_threads();
+  for (const int threads : {1, 2}) {
+    CAPTURE(threads);
+    set_num_threads(threads);
+    std::vector<int> ran(7, 0), inner(7, 0);
+    try {
+      parallel_jobs(7, [&](int64_t i) {
+        ++ran[size_t(i)];
+        inner[size_t(i)] = threads_here();
+        if (i == 5 || i == 2) throw std::runtime_error("job " + std::to_string(i));
+      });
+      FAIL("no exception");
+    } catch (const std::runtime_error& e) {
+      CHECK(std::string(e.what()) == "job 2");
+    }
+    CHECK(ran == std::vector<int>(7, 1));
+    CHECK(inner == std::vector<int>(7, 1));
+  }
+  set_num_threads(before);
 }
 
 }  // namespace qloss::test
