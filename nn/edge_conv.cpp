@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/autograd.h"
+#include "core/buffer.h"
 #include "core/error.h"
 #include "core/gemm.h"
 #include "core/ops.h"
@@ -170,10 +171,10 @@ static const float* const* neighbour_q(const float* PQ, const int32_t* NB, int64
 // What the backward needs: the inputs, P and Q, the neighbour rows and the BN terms.
 struct EdgeConvSaved {
   Tensor feat, weight, gamma;
-  std::vector<int32_t> nbr;  // (B N k): the global row b N + j of each edge's neighbour j
+  std::vector<int32_t, NoZeroAllocator<int32_t>> nbr;  // (B N k): the global row b N + j of each edge's neighbour j
   std::vector<int32_t> cnt;  // (B N): incoming edges per point
-  std::vector<float> wcat;   // (2C, D): rows [0, C) = W1 − W2 (applied to f_i), [C, 2C) = W2 (to f_j)
-  std::vector<float> pq;     // (B N, 2C): row r = [P_r | Q_r]
+  Floats wcat;  // (2C, D): rows [0, C) = W1 − W2 (applied to f_i), [C, 2C) = W2 (to f_j)
+  Floats pq;    // (B N, 2C): row r = [P_r | Q_r], written whole by the product
   BnTerms t;
   int64_t B, N, D, C, k, rows;
   float slope;
@@ -237,8 +238,11 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
   // first NaN; slots visited last to first, so the lowest match is written last) and y* =
   // P_r + Q_A there; then dv = dL/d(BN output) at that edge, and sums = [Σ dv | Σ dv x̂].
   // The same walk sums the neighbours' Q: SQ_r = Σ_{j ∈ N(r)} Q_j, for dP below.
-  std::vector<uint16_t> arg(size_t(rows * C));
-  std::vector<float> dv(size_t(rows * C)), SQ(size_t(rows * C));
+  // Written whole by the walk below (the buffers of this function are not zeroed where nothing
+  // reads them before they are written: in the paper model that was ~25 MB of memset a backward,
+  // on one thread while the other waited).
+  std::vector<uint16_t, NoZeroAllocator<uint16_t>> arg(size_t(rows * C));
+  Floats dv(size_t(rows * C)), SQ(size_t(rows * C));
   uint16_t* A = arg.data();
   const std::vector<double> sums = channel_sums(B, N, 2 * C, [&](int64_t r, double* acc) {
     const float *scale = t.scale.data(), *shift = t.shift.data();
@@ -257,12 +261,17 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
 
   // Per target point j: cnt_j incoming edges, G_j = Σ dv routed to j, SP_j = Σ_{i→j} P_i.
   // One task per (shape, block of 64 channels) walks all edges in order: no write conflicts.
-  // Float sums of ~k terms: these are the small correction terms of the BN backward.
+  // Float sums of ~k terms: these are the small correction terms of the BN backward. A shape's
+  // edges stay inside its rows, so each task first zeroes its own block of G and SP.
   const int64_t blocks = (C + 63) / 64;
-  std::vector<float> G(size_t(rows * C), 0.0f), SP(size_t(rows * C), 0.0f);
+  Floats G(size_t(rows * C)), SP(size_t(rows * C));
   parallel_for(B * blocks, 1, [&](int64_t t0, int64_t t1) {
     for (int64_t task = t0; task < t1; ++task) {
       const int64_t b = task / blocks, c0 = (task % blocks) * 64, c1 = std::min(C, c0 + 64);
+      for (int64_t r = b * N; r < (b + 1) * N; ++r) {
+        std::fill(G.begin() + r * C + c0, G.begin() + r * C + c1, 0.0f);
+        std::fill(SP.begin() + r * C + c0, SP.begin() + r * C + c1, 0.0f);
+      }
       for (int64_t r = b * N; r < (b + 1) * N; ++r) {
         const float* p = PQ + r * 2 * C;
         for (int64_t j = 0; j < k; ++j) {
@@ -276,7 +285,7 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
   // Summing dy_ij = k (dv_ij − mg − mgx rstd (P_i + Q_j − mean)) over an edge set gives
   // dP_r = k (dv_r − k mg − mgx rstd (k (P_r − mean) + Σ_j Q_j)),
   // dQ_j = k (G_j − cnt_j mg − mgx rstd (SP_j + cnt_j (Q_j − mean))).
-  std::vector<float> dpq(size_t(rows * 2 * C));
+  Floats dpq(size_t(rows * 2 * C));
   parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
     for (int64_t r = r0; r < r1; ++r) {
       const float *p = PQ + r * 2 * C, *sq = SQ.data() + r * C;
@@ -296,7 +305,7 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
     // W = [W1 | W2] with P = f (W1 − W2)ᵀ and Q = f W2ᵀ: dW1 = dPᵀ f and dW2 = (dQ − dP)ᵀ f. The
     // difference is taken per row, before the sums over shapes, so each shape's product is formed
     // alone and the shapes' products added in core/tree_sum.h's tree (a shard sums its own part).
-    std::vector<float> dqp(size_t(rows * C));  // dQ − dP
+    Floats dqp(size_t(rows * C));  // dQ − dP
     parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
       for (int64_t r = r0; r < r1; ++r) {
         const float* d = dpq.data() + r * 2 * C;
@@ -324,7 +333,7 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
   QLOSS_CHECK(conv.in_channels == 2 * D && !conv.bias.defined() && bn.channels == C, "edge_conv: a conv ",
               conv.weight.shape().str(), " and BN of ", bn.channels, " channels do not fit features of ", D,
               " channels (the conv must be 2D -> C without bias)");
-  EdgeConvSaved s{feat, conv.weight, bn.weight, std::vector<int32_t>(size_t(rows * k)), std::vector<int32_t>(size_t(rows), 0),
+  EdgeConvSaved s{feat, conv.weight, bn.weight, decltype(EdgeConvSaved::nbr)(size_t(rows * k)), std::vector<int32_t>(size_t(rows), 0),
                   {}, {}, {}, B, N, D, C, k, rows, slope};
   // The global neighbour rows and the incoming-edge counts, one task per shape (a shape's edges
   // point into its own rows only); a bad index is reported after the loop, the first one found.
@@ -385,7 +394,7 @@ struct HeadSaved {
 static void conv_bn_lrelu_max_forward(HeadSaved& s, const float* x, const float* W, const BnLayer& bn, float* out) {
   const int64_t B = s.B, N = s.N, D = s.D, C = s.C, rows = s.rows;
   const float slope = s.slope;
-  std::vector<float> y(size_t(rows * C));
+  Floats y(size_t(rows * C));  // written whole by the product
   Gemm{.trans_b = true, .M = rows, .N = C, .K = D, .accumulate = false}.run(x, W, y.data());
   const float* Y = y.data();
   s.t = bn_terms(
@@ -462,7 +471,8 @@ static void conv_bn_lrelu_max_backward(const HeadSaved& s, const float* g, float
     betac[cc] = float(-bg.k[cc] * bg.mgx[cc] * t.rstd[cc]);
   }
   // The dense terms (training only): x̄, the centred input and the D x D products.
-  std::vector<float> xsumf, xc, WS, M, constant;
+  std::vector<float> xsumf, constant;
+  Floats xc, WS, M;  // written whole: the centring loop, the products (accumulate = false)
   if (dense) {
     std::vector<double> xsum = channel_sums(B, N, D, [&](int64_t r, double* acc) {
       for (int64_t d = 0; d < D; ++d) acc[d] += X[r * D + d];
@@ -478,7 +488,7 @@ static void conv_bn_lrelu_max_backward(const HeadSaved& s, const float* g, float
         for (int64_t d = 0; d < D; ++d) xc[size_t(r * D + d)] = X[r * D + d] - xbar[size_t(d)];
     });
     if (gw) {  // WS = W S
-      std::vector<float> S(size_t(D * D));
+      Floats S(size_t(D * D));
       WS.resize(size_t(C * D));
       Gemm{.trans_a = true, .M = D, .N = D, .K = N, .batches = B, .stride_a = N * D, .stride_b = N * D,
            .sum_batches = true, .accumulate = false}

@@ -10,6 +10,7 @@
 #include <immintrin.h>
 #endif
 
+#include "core/buffer.h"
 #include "core/error.h"
 #include "core/gemm.h"
 #include "core/parallel.h"
@@ -221,7 +222,7 @@ Indices knn(const Tensor& feat, int64_t k, KnnSelect select) {
   }
   // Each shape's features transposed, (D, N): the right operand of its distance products, so that
   // the kernel reads its columns in place.
-  std::vector<float> ft(size_t(B * D * N));
+  Floats ft(size_t(B * D * N));  // written whole below
   parallel_for(B * D, 1, [&](int64_t r0, int64_t r1) {
     for (int64_t r = r0; r < r1; ++r) {
       const int64_t b = r / D, d = r % D;
@@ -230,10 +231,16 @@ Indices knn(const Tensor& feat, int64_t k, KnnSelect select) {
   });
   const int64_t blocks = (N + kRows - 1) / kRows, padded = (N + kGroup - 1) / kGroup * kGroup;
   parallel_for(B * blocks, 1, [&](int64_t begin, int64_t end) {
-    std::vector<float> dist(size_t(kRows * N));
-    RowSelect selection;
+    // A thread's buffers, kept across its jobs and calls (parallel_for calls this once per job): a
+    // fresh (kRows x N) block was memset and faulted in 4 x B x N / kRows times a forward. The
+    // product writes all of dist; distance_row writes row's first N values, and its padding is +inf.
+    thread_local Floats dist;
+    thread_local RowSelect selection;
+    thread_local Floats row;
+    dist.resize(size_t(kRows * N));
     selection.minima.resize(size_t(padded / kDepth));
-    std::vector<float> row(size_t(padded), std::numeric_limits<float>::infinity());
+    row.resize(size_t(padded));
+    std::fill(row.begin() + N, row.end(), std::numeric_limits<float>::infinity());
     for (int64_t job = begin; job < end; ++job) {
       const int64_t b = job / blocks, i0 = (job % blocks) * kRows, rows = std::min(kRows, N - i0);
       // (rows, N) dot products f_i · f_j (inside this job: the nested loop of Gemm::run is serial)
