@@ -159,6 +159,41 @@ static void edge_row_argmax(const float* p, const float* const* q, int64_t k, co
   }
 }
 
+// One row's dv_c = g_c · leaky'(h_c) (leaky keeps the sign), and the BN sums Σ dv += dv_c and
+// Σ dv x̂ += dv_c (y*_c − mean_c) rstd_c, in double. Restrict-qualified, the factor a select: the
+// loop vectorises (a multiply under a branch, or possibly aliased sums, kept it scalar).
+static void dv_row(const float* __restrict g, const float* __restrict h, const float* __restrict ystar,
+                   const double* __restrict mean, const double* __restrict rstd, float slope, float* __restrict dv,
+                   double* __restrict sum, double* __restrict sum_x, int64_t C) {
+  for (int64_t c = 0; c < C; ++c) {
+    const float factor = h[c] > 0.0f ? 1.0f : slope;
+    const float d = g[c] * factor;
+    dv[c] = d;
+    sum[c] += d;
+    sum_x[c] += double(d) * ((double(ystar[c]) - mean[c]) * rstd[c]);
+  }
+}
+
+// The per-channel terms of dP and dQ (edge_conv_backward), and one row of them: [dP_r | dQ_r] from
+// p = [P_r | Q_r], sq = Σ_j Q_j, dv_r, G_r, SP_r and cnt_r incoming edges, in double, one rounding
+// to float. Restrict-qualified so that the loop vectorises.
+struct DpqTerms {
+  const double *mean, *rstd, *k, *mg, *mgx;
+  double kk;  // the neighbours per point
+};
+static void dpq_row(const DpqTerms& t, const float* __restrict p, const float* __restrict sq,
+                    const float* __restrict dv, const float* __restrict G, const float* __restrict SP, double nj,
+                    float* __restrict out, int64_t C) {
+  const double *__restrict mean = t.mean, *__restrict rstd = t.rstd, *__restrict kc = t.k, *__restrict mg = t.mg,
+                           *__restrict mgx = t.mgx;
+  const double kk = t.kk;
+  for (int64_t c = 0; c < C; ++c) {
+    const double m = mean[c], rs = rstd[c];
+    out[c] = float(kc[c] * (dv[c] - kk * mg[c] - mgx[c] * rs * (kk * (p[c] - m) + sq[c])));
+    out[C + c] = float(kc[c] * (G[c] - nj * mg[c] - mgx[c] * rs * (SP[c] + nj * (p[C + c] - m))));
+  }
+}
+
 // The k neighbours' Q rows of row r, as pointers into PQ (B N, 2C), in a per-thread scratch.
 static const float* const* neighbour_q(const float* PQ, const int32_t* NB, int64_t r, int64_t k, int64_t C) {
   const float** q = scratch<const float*>(k);
@@ -249,12 +284,7 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
     const float *p = PQ + r * 2 * C, *h = H + r * C;
     float* ystar = scratch(C);
     edge_row_argmax(p, neighbour_q(PQ, NB, r, k, C), k, h, scale, shift, slope, A + r * C, ystar, SQ.data() + r * C, C);
-    for (int64_t c = 0; c < C; ++c) {
-      const float d = g[r * C + c] * (h[c] > 0.0f ? 1.0f : slope);  // leaky keeps the sign
-      dv[size_t(r * C + c)] = d;
-      acc[c] += d;
-      acc[C + c] += double(d) * ((double(ystar[c]) - t.mean[size_t(c)]) * t.rstd[size_t(c)]);
-    }
+    dv_row(g + r * C, h, ystar, t.mean.data(), t.rstd.data(), slope, dv.data() + r * C, acc, acc + C, C);
   });
   const BnGrad bg = bn_grad(t, sums, s.gamma.data(), ggamma, gbeta);
   if (!gf && !gw) return;
@@ -286,20 +316,11 @@ static void edge_conv_backward(const EdgeConvSaved& s, const float* g, const flo
   // dP_r = k (dv_r − k mg − mgx rstd (k (P_r − mean) + Σ_j Q_j)),
   // dQ_j = k (G_j − cnt_j mg − mgx rstd (SP_j + cnt_j (Q_j − mean))).
   Floats dpq(size_t(rows * 2 * C));
+  const DpqTerms terms{t.mean.data(), t.rstd.data(), bg.k.data(), bg.mg.data(), bg.mgx.data(), double(k)};
   parallel_for(rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-    for (int64_t r = r0; r < r1; ++r) {
-      const float *p = PQ + r * 2 * C, *sq = SQ.data() + r * C;
-      const double kk = double(k), nj = double(s.cnt[size_t(r)]);
-      for (int64_t c = 0; c < C; ++c) {
-        const size_t cc = size_t(c);
-        const double m = t.mean[cc], rs = t.rstd[cc];
-        dpq[size_t(r * 2 * C + c)] = float(
-            bg.k[cc] * (dv[size_t(r * C + c)] - kk * bg.mg[cc] - bg.mgx[cc] * rs * (kk * (p[c] - m) + sq[c])));
-        dpq[size_t(r * 2 * C + C + c)] =
-            float(bg.k[cc] * (G[size_t(r * C + c)] - nj * bg.mg[cc] -
-                              bg.mgx[cc] * rs * (SP[size_t(r * C + c)] + nj * (p[C + c] - m))));
-      }
-    }
+    for (int64_t r = r0; r < r1; ++r)
+      dpq_row(terms, PQ + r * 2 * C, SQ.data() + r * C, dv.data() + r * C, G.data() + r * C, SP.data() + r * C,
+              double(s.cnt[size_t(r)]), dpq.data() + r * 2 * C, C);
   });
   if (gw) {
     // W = [W1 | W2] with P = f (W1 − W2)ᵀ and Q = f W2ᵀ: dW1 = dPᵀ f and dW2 = (dQ − dP)ᵀ f. The
