@@ -386,11 +386,25 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
 }
 
 // One point's row of the head's max: v = leaky(BN(y)); the first point sets best and a, a later
-// one replaces them when strictly larger, or NaN over a number (a NaN stays). Selects, no branch:
-// the loop vectorises.
+// one replaces them when strictly larger, or NaN over a number (a NaN stays). kW channels at a
+// time as GCC vector values, as in the EdgeConv walks: the plain loop, selects and all, stayed
+// scalar (GCC keeps a comparison that may trap under a branch). Every lane computes what the
+// scalar tail computes for its channel (a multiply and an add, no fma).
 static void head_max_row(const float* __restrict y, const float* __restrict scale, const float* __restrict shift,
                          float slope, int32_t i, float* __restrict best, int32_t* __restrict a, int64_t n) {
-  for (int64_t c = 0; c < n; ++c) {
+  const IW first = IW{} - int32_t(i == 0), at = IW{} + i;  // first: every lane taken
+  int64_t c = 0;
+  for (; c + kW <= n; c += kW) {
+    const VW x = loadw(y + c) * loadw(scale + c) + loadw(shift + c), negative = x * slope;
+    const VW v = x > 0.0f ? x : negative, held = loadw(best + c);
+    const IW take = first | (v > held) | ((v != v) & (held == held));
+    storew(best + c, take ? v : held);
+    IW was;
+    std::memcpy(&was, a + c, sizeof was);
+    was = take ? at : was;
+    std::memcpy(a + c, &was, sizeof was);
+  }
+  for (; c < n; ++c) {
     const float v = leaky(y[c] * scale[c] + shift[c], slope), held = best[c];
     const bool take = (i == 0) | (v > held) | ((v != v) & (held == held));
     best[c] = take ? v : held;
