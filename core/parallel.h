@@ -21,10 +21,6 @@ inline void set_num_threads(int n) { omp_set_num_threads(n < 1 ? 1 : n); }
 // The threads a parallel_for called here would use: 1 inside another loop's chunk.
 inline int threads_here() { return omp_in_parallel() ? 1 : num_threads(); }
 
-// The calling thread's index in the enclosing parallel loop, in [0, threads_here() there); 0
-// outside one. For per-thread scratch only: which chunks a thread gets must never change a result.
-inline int thread_index() { return omp_get_thread_num(); }
-
 // Calls body(begin, end) for the chunks [0, grain), [grain, 2 grain), ... of [0, n).
 // body must not throw (exceptions cannot leave an OpenMP region): validate before the loop.
 // Called inside another loop's chunk (a job that runs whole ops: a decoder patch, one group of

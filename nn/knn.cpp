@@ -230,23 +230,17 @@ Indices knn(const Tensor& feat, int64_t k, KnnSelect select) {
     }
   });
   const int64_t blocks = (N + kRows - 1) / kRows, padded = (N + kGroup - 1) / kGroup * kGroup;
-  // Each thread's buffers, made once per call (parallel_for calls the body once per job: a block
-  // allocated there was memset and faulted in 4 B N / 48 times a forward; kept across calls, it
-  // fragmented the heap, 10 MB more peak). The product writes all of a block, distance_row a
-  // row's first N values; the row's padding is +inf.
-  const int threads = threads_here();
-  std::vector<Floats> blocks_of(static_cast<size_t>(threads)), rows_of(static_cast<size_t>(threads));
-  std::vector<RowSelect> selections(static_cast<size_t>(threads));
-  for (size_t t = 0; t < size_t(threads); ++t) {
-    blocks_of[t].resize(size_t(kRows * N));
-    rows_of[t].resize(size_t(padded));
-    std::fill(rows_of[t].begin() + N, rows_of[t].end(), std::numeric_limits<float>::infinity());
-    selections[t].minima.resize(size_t(padded / kDepth));
-  }
   parallel_for(B * blocks, 1, [&](int64_t begin, int64_t end) {
-    const size_t me = size_t(thread_index());
-    Floats &dist = blocks_of[me], &row = rows_of[me];
-    RowSelect& selection = selections[me];
+    // A thread's buffers, kept across its jobs and calls (parallel_for calls this once per job): a
+    // fresh (kRows x N) block was memset and faulted in 4 x B x N / kRows times a forward. The
+    // product writes all of dist; distance_row writes row's first N values, and its padding is +inf.
+    thread_local Floats dist;
+    thread_local RowSelect selection;
+    thread_local Floats row;
+    dist.resize(size_t(kRows * N));
+    selection.minima.resize(size_t(padded / kDepth));
+    row.resize(size_t(padded));
+    std::fill(row.begin() + N, row.end(), std::numeric_limits<float>::infinity());
     for (int64_t job = begin; job < end; ++job) {
       const int64_t b = job / blocks, i0 = (job % blocks) * kRows, rows = std::min(kRows, N - i0);
       // (rows, N) dot products f_i · f_j (inside this job: the nested loop of Gemm::run is serial)
