@@ -23,8 +23,8 @@
 
 namespace qloss {
 
-// Both sides computed, then a select: a multiply inside a branch is not if-converted (it might
-// trap, by GCC's default -ftrapping-math), and the loops below would not vectorise.
+// Both sides computed, then a select, so that the loops using it have no branch (a multiply under
+// a branch is what kept dv_row's loop scalar, in GCC 12's instructions, before it took this form).
 static float leaky(float v, float slope) {
   const float negative = v * slope;
   return v > 0.0f ? v : negative;
@@ -388,8 +388,8 @@ Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& co
 // One point's row of the head's max: v = leaky(BN(y)); the first point sets best and a, a later
 // one replaces them when strictly larger, or NaN over a number (a NaN stays). kW channels at a
 // time as GCC vector values, as in the EdgeConv walks: the plain loop, selects and all, stayed
-// scalar (GCC keeps a comparison that may trap under a branch). Every lane computes what the
-// scalar tail computes for its channel (a multiply and an add, no fma).
+// scalar (GCC 12's instructions at its hot addresses were single-float ones and branches). Every
+// lane computes what the scalar tail computes for its channel (a multiply and an add, no fma).
 static void head_max_row(const float* __restrict y, const float* __restrict scale, const float* __restrict shift,
                          float slope, int32_t i, float* __restrict best, int32_t* __restrict a, int64_t n) {
   const IW first = IW{} - int32_t(i == 0), at = IW{} + i;  // first: every lane taken
