@@ -232,8 +232,11 @@ Indices knn(const Tensor& feat, int64_t k, KnnSelect select) {
   const int64_t blocks = (N + kRows - 1) / kRows, padded = (N + kGroup - 1) / kGroup * kGroup;
   parallel_for(B * blocks, 1, [&](int64_t begin, int64_t end) {
     // A thread's buffers, kept across its jobs and calls (parallel_for calls this once per job): a
-    // fresh (kRows x N) block was memset and faulted in 4 x B x N / kRows times a forward. The
-    // product writes all of dist; distance_row writes row's first N values, and its padding is +inf.
+    // fresh (kRows x N) block was memset and faulted in 4 x B x N / kRows times a forward. Kept in
+    // the heap they raise the peak RSS by ~10 MB (paper batch 4, 1 thread: they split its free
+    // space); made per call, or in mmap'd pages, the 2-thread step was 3 % slower (README,
+    // Performance, round 5). The product writes all of dist; distance_row writes row's first N
+    // values, and its padding is +inf.
     thread_local Floats dist;
     thread_local RowSelect selection;
     thread_local Floats row;
