@@ -198,17 +198,7 @@ static void reverse_sweep(const std::shared_ptr<TensorImpl>& root, const LeafHoo
   const int threads = threads_here();
   for (size_t i = 0; i < s.order.size();) {
     const Wave w = wave_at(s, i, threads);
-    if (w.groups.empty()) {  // one node, on this thread
-      TensorImpl& t = *s.order[i];
-      if (t.node) {
-        run_node(t, true);
-        release(t);
-        retire(s, t);
-      }
-      s.order[i++].reset();
-      continue;
-    }
-    {
+    if (!w.groups.empty()) {
       StageTimer timer(profile_ops_enabled() ? "backward: groups at once" : nullptr);
       parallel_jobs(int64_t(w.groups.size()), [&](int64_t g) {
         for (size_t j : w.groups[size_t(g)]) {
@@ -217,7 +207,9 @@ static void reverse_sweep(const std::shared_ptr<TensorImpl>& root, const LeafHoo
         }
       });
     }
-    for (; i < w.end; ++i) {  // in the sweep's order: the ungrouped nodes run, every node retires
+    // In the sweep's order, to the wave's end (without a wave: the one node at i), on this thread:
+    // a node the wave did not run (an ungrouped one) runs, every node retires.
+    for (const size_t end = w.groups.empty() ? i + 1 : w.end; i < end; ++i) {
       TensorImpl& t = *s.order[i];
       if (t.node && t.node->backward) {
         run_node(t, true);

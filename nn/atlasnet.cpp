@@ -141,7 +141,7 @@ Tensor patch_front(const Tensor& uv, const Tensor& z, const Conv1d& conv1, Batch
   patch_input_forward(saved.input, h.data());
   Tensor y = empty_like_shape({1, Cout, P});
   const float* bias = conv2.bias.defined() ? conv2.bias.data() : nullptr;
-  saved.t = bn_relu_conv_forward(h.data(), 1, C, P, B, bn_layer(bn), conv2.weight.data(), bias, Cout, y.data());
+  saved.t = bn_relu_conv_forward(saved.shape, h.data(), bn_layer(bn), conv2.weight.data(), bias, y.data());
   std::vector<Tensor> inputs{uv, z, conv1.weight, conv2.weight, bn.weight, bn.bias};
   if (conv1.bias.defined()) inputs.push_back(conv1.bias);
   if (conv2.bias.defined()) inputs.push_back(conv2.bias);

@@ -64,9 +64,9 @@ static Gemm columns(Gemm g, int64_t B, int64_t L, int64_t rows_b, int64_t rows_c
   return g;
 }
 
-BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_t L, int64_t runs, const BnLayer& bn,
-                             const float* W, const float* bias, int64_t Cout, float* y) {
-  const int64_t Lr = L / runs;
+BnTerms bn_relu_conv_forward(const BnReluConvShape& shape, const float* x, const BnLayer& bn, const float* W,
+                             const float* bias, float* y) {
+  const int64_t B = shape.B, C = shape.C, L = shape.L, Cout = shape.Cout, runs = shape.runs, Lr = L / runs;
   auto per_channel = [&](auto f) {  // Σ over (b, l) of f(value, c), per shape; one thread per channel
     std::vector<double> s(static_cast<size_t>(C), 0.0);
     parallel_for(C, 4, [&](int64_t c0, int64_t c1) {
@@ -139,7 +139,7 @@ Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv, int64_t 
   Tensor y = empty_like_shape({B, Cout, L});
   const float* bias = conv.bias.defined() ? conv.bias.data() : nullptr;
   BnReluConvSaved saved{x, conv.weight, conv.bias, bn.weight, {}, {B, C, L, Cout, runs}};
-  saved.t = bn_relu_conv_forward(x.data(), B, C, L, runs, bn_layer(bn), conv.weight.data(), bias, Cout, y.data());
+  saved.t = bn_relu_conv_forward(saved.shape, x.data(), bn_layer(bn), conv.weight.data(), bias, y.data());
   std::vector<Tensor> inputs{x, conv.weight, bn.weight, bn.bias};
   if (conv.bias.defined()) inputs.push_back(conv.bias);
   record(y, Op::bn_relu_conv, inputs, [s = std::move(saved), beta = bn.bias](TensorImpl& out) {

@@ -29,8 +29,8 @@ struct BnReluConvShape {
   int64_t B, C, L, Cout, runs;
 };
 // y (B, Cout, L) = W ReLU(BN(x)) + bias (bias may be null); returns the BN terms the backward needs.
-BnTerms bn_relu_conv_forward(const float* x, int64_t B, int64_t C, int64_t L, int64_t runs, const BnLayer& bn,
-                             const float* W, const float* bias, int64_t Cout, float* y);
+BnTerms bn_relu_conv_forward(const BnReluConvShape& shape, const float* x, const BnLayer& bn, const float* W,
+                             const float* bias, float* y);
 // From g = dL/dy: every gradient pointer accumulates and may be null.
 void bn_relu_conv_backward(const BnReluConvShape& s, const BnTerms& t, const float* x, const float* W,
                            const float* gamma, const float* g, float* gx, float* gw, float* gbias, float* ggamma,
