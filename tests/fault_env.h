@@ -70,6 +70,14 @@ inline Ran run_forked(const std::function<int()>& body) {
 }
 
 // Runs `sh -c command` in a forked child after prepare() (if any) ran in it.
+// `s` as one word of a sh command line, whatever it holds (spaces, quotes): a path of the
+// checkout's, which may be anywhere ("/root/my clone/build/qloss").
+inline std::string shell_quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 inline Ran run_shell(const std::string& command, const std::function<void()>& prepare = {}) {
   return run_forked([&] {
     if (prepare) prepare();
@@ -86,10 +94,13 @@ inline void limit_file_size(int64_t bytes) {
   ::signal(SIGXFSZ, SIG_IGN);
 }
 
-// In a child of root: drop to the user and group nobody (65534), for whom permission bits count.
+// In a child of root: drop to the user and group nobody (65534), for whom permission bits count,
+// in the folder / (the test's own folder may be one nobody cannot enter). Programs run after it
+// must be where nobody can reach them: the checkout may sit under a folder of mode 700 (/root),
+// so tests run a copy (tests/tools/run_qloss.h, binary_for_nobody).
 inline void become_nobody() {
   if (::geteuid() != 0) return;
-  if (::setgroups(0, nullptr) != 0 || ::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(126);
+  if (::chdir("/") != 0 || ::setgroups(0, nullptr) != 0 || ::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(126);
 }
 
 // A tmpfs of `bytes` on the existing folder `dir`.

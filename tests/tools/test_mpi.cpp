@@ -34,8 +34,8 @@ Ran run_mpi(int ranks, const std::string& args, const std::string& env = "", con
   std::string exports;
   std::istringstream words(env);
   for (std::string w; words >> w;) exports += " -x " + w.substr(0, w.find('='));
-  return run_shell(std::string(kMpiEnv) + " " + env + " exec " + QLOSS_MPIRUN + " --oversubscribe -n " +
-                   std::to_string(ranks) + exports + " " + wrapper + " " + QLOSS_MPI_BINARY + " " + args);
+  return run_shell(std::string(kMpiEnv) + " " + env + " exec " + shell_quoted(QLOSS_MPIRUN) + " --oversubscribe -n " +
+                   std::to_string(ranks) + exports + " " + wrapper + " " + shell_quoted(QLOSS_MPI_BINARY) + " " + args);
 }
 
 void train_mpi(int ranks, const std::string& args) {

@@ -171,7 +171,7 @@ TEST_CASE("two writers: a second --resume of a running train is refused, and SIG
     const int null = ::open("/dev/null", O_WRONLY);
     ::dup2(null, 1);
     ::dup2(null, 2);
-    const std::string command = "exec " + std::string(QLOSS_BINARY) + " " + train_flags(data, run, 1000000);
+    const std::string command = "exec " + shell_quoted(QLOSS_BINARY) + " " + train_flags(data, run, 1000000);
     ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -255,13 +255,19 @@ TEST_CASE("places: --out on a file or a read-only folder, --data without permiss
   check_one_line_failure(run_qloss(train_flags(data, base + "/file/run", 1)),
                          "qloss train: " + base + "/file/run: cannot create the folder: ");
 
-  // --data that cannot be read: as root, run qloss as nobody (root ignores permission bits).
-  fs::permissions(data, fs::perms::none);
-  const Ran unreadable = run_qloss(train_flags(data, base + "/run", 1), "", become_nobody);
-  fs::permissions(data, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                            fs::perms::others_read | fs::perms::others_exec);
-  check_one_line_failure(unreadable, "qloss train: " + data + "/train.txt: cannot read: " + std::strerror(EACCES));
-  CHECK_FALSE(fs::exists(base + "/run"));
+  // --data that cannot be read: as root, run qloss as nobody (root ignores permission bits), a copy
+  // of it that nobody can reach wherever the checkout is.
+  const NobodyBinary nobody = ::geteuid() == 0 ? binary_for_nobody() : NobodyBinary{QLOSS_BINARY, ""};
+  if (nobody.path.empty()) {
+    skip(nobody.why);  // this check only: the read-only folder's below still run
+  } else {
+    fs::permissions(data, fs::perms::none);
+    const Ran unreadable = run_qloss(train_flags(data, base + "/run", 1), "", become_nobody, nobody.path);
+    fs::permissions(data, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                              fs::perms::others_read | fs::perms::others_exec);
+    check_one_line_failure(unreadable, "qloss train: " + data + "/train.txt: cannot read: " + std::strerror(EACCES));
+    CHECK_FALSE(fs::exists(base + "/run"));
+  }
 
   // A read-only --out (tests/fault_env.h: EROFS as root, else EACCES).
   fs::create_directories(base + "/ro");
