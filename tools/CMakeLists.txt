@@ -31,6 +31,7 @@ if(QLOSS_STATIC)
   target_link_options(qloss PRIVATE -static)
   # libgomp.a makes ld warn about dlopen in a static binary (its offloading plugins, never loaded:
   # qloss has no `omp target`); link_quiet.sh drops that one message and passes the rest.
-  set_property(TARGET qloss PROPERTY RULE_LAUNCH_LINK "${CMAKE_CURRENT_SOURCE_DIR}/link_quiet.sh")
+  # Quoted: the checkout's path may hold a space.
+  set_property(TARGET qloss PROPERTY RULE_LAUNCH_LINK "sh \"${CMAKE_CURRENT_SOURCE_DIR}/link_quiet.sh\"")
 endif()
 set_target_properties(qloss PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

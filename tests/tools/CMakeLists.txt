@@ -1,11 +1,12 @@
-# The qloss command as a user runs it: exit codes, messages, the static binary.
+# The qloss command as a user runs it: exit codes, messages, the static binary. Paths inside
+# `sh -c` are single-quoted: the checkout's path may hold a space (.ci/run checks one that does).
 add_test(NAME "qloss: --help exits 0" COMMAND qloss --help)
 set_tests_properties("qloss: --help exits 0" PROPERTIES PASS_REGULAR_EXPRESSION "usage: qloss")
 add_test(NAME "qloss: --version prints the version" COMMAND qloss --version)
 set_tests_properties("qloss: --version prints the version" PROPERTIES PASS_REGULAR_EXPRESSION "^qloss ${PROJECT_VERSION}")
 foreach(args "--bogus" "frobnicate" "")
   add_test(NAME "qloss: '${args}' is a usage error (exit 2)"
-           COMMAND sh -c "$<TARGET_FILE:qloss> ${args} 2>&1; test $? -eq 2")
+           COMMAND sh -c "'$<TARGET_FILE:qloss>' ${args} 2>&1; test $? -eq 2")
   set_tests_properties("qloss: '${args}' is a usage error (exit 2)" PROPERTIES PASS_REGULAR_EXPRESSION "usage: qloss")
 endforeach()
 if(QLOSS_STATIC)
@@ -22,25 +23,25 @@ qloss_add_test(test_evaluate LIBS qloss_tools SOURCES test_evaluate.cpp)
 qloss_add_test(test_prep LIBS qloss_tools SOURCES test_prep.cpp)
 foreach(args "" "--out x" "a.obj --synthetic 3 --out x" "--synthetic 0 --out x" "a.obj --out x --vertices 2")
   set(prep_test "qloss prep: '${args}' is a usage error (exit 2)")
-  add_test(NAME "${prep_test}" COMMAND sh -c "$<TARGET_FILE:qloss> prep ${args} 2>&1; test $? -eq 2")
+  add_test(NAME "${prep_test}" COMMAND sh -c "'$<TARGET_FILE:qloss>' prep ${args} 2>&1; test $? -eq 2")
   set_tests_properties("${prep_test}" PROPERTIES PASS_REGULAR_EXPRESSION "usage: qloss prep")
 endforeach()
 set(prep_test "qloss prep: a missing named file fails (exit 1) and is named")
-add_test(NAME "${prep_test}" COMMAND sh -c "$<TARGET_FILE:qloss> prep no-such-mesh.obj --out prep_missing 2>&1; test $? -eq 1")
+add_test(NAME "${prep_test}" COMMAND sh -c "'$<TARGET_FILE:qloss>' prep no-such-mesh.obj --out prep_missing 2>&1; test $? -eq 1")
 set_tests_properties("${prep_test}" PROPERTIES PASS_REGULAR_EXPRESSION "failed: no-such-mesh.obj")
 # qloss render: a usage error exits 2, a missing metrics.csv exits 1 naming the file.
 add_test(NAME "qloss render: no mode is a usage error (exit 2)"
-         COMMAND sh -c "$<TARGET_FILE:qloss> render --out x.png 2>&1; test $? -eq 2")
+         COMMAND sh -c "'$<TARGET_FILE:qloss>' render --out x.png 2>&1; test $? -eq 2")
 set_tests_properties("qloss render: no mode is a usage error (exit 2)" PROPERTIES PASS_REGULAR_EXPRESSION "usage: qloss render")
 add_test(NAME "qloss render: a missing metrics.csv fails (exit 1)"
-         COMMAND sh -c "$<TARGET_FILE:qloss> render --curves no_such_metrics.csv --out x.png 2>&1; test $? -eq 1")
+         COMMAND sh -c "'$<TARGET_FILE:qloss>' render --curves no_such_metrics.csv --out x.png 2>&1; test $? -eq 1")
 set_tests_properties("qloss render: a missing metrics.csv fails (exit 1)" PROPERTIES PASS_REGULAR_EXPRESSION "no_such_metrics.csv")
 # qloss bench: a tiny training-step run in-process (JSON keys, stages, FLOP counts), the command
 # itself writing its JSON, and its usage errors.
 qloss_add_test(test_bench LIBS qloss_tools SOURCES test_bench.cpp)
 set(bench_test "qloss bench: a tiny lite run exits 0 and writes its JSON")
 add_test(NAME "${bench_test}"
-         COMMAND sh -c "$<TARGET_FILE:qloss> bench --preset lite --batch 2 --points 256 --steps 1 --warmup 0 --threads 1 --json bench_cli.json && grep -q '\"stages_s\"' bench_cli.json && grep -q '\"median_s\"' bench_cli.json")
+         COMMAND sh -c "'$<TARGET_FILE:qloss>' bench --preset lite --batch 2 --points 256 --steps 1 --warmup 0 --threads 1 --json bench_cli.json && grep -q '\"stages_s\"' bench_cli.json && grep -q '\"median_s\"' bench_cli.json")
 set_tests_properties("${bench_test}" PROPERTIES PASS_REGULAR_EXPRESSION "stage of the median step")
 # --ops: the backward split by op, each op's gradient its own stage.
 set(bench_test "qloss bench: --ops times each op's backward as its own stage")
@@ -49,7 +50,7 @@ add_test(NAME "${bench_test}"
 set_tests_properties("${bench_test}" PROPERTIES PASS_REGULAR_EXPRESSION "backward: edge_conv +[0-9.]+ ")
 foreach(args "--batch 0" "--batch 1" "--points 10" "--preset huge" "--steps 0" "--warmup -1" "--reps 3" "--chamfer --steps 2")
   set(bench_test "qloss bench: '${args}' is a usage error (exit 2)")
-  add_test(NAME "${bench_test}" COMMAND sh -c "$<TARGET_FILE:qloss> bench ${args} 2>&1; test $? -eq 2")
+  add_test(NAME "${bench_test}" COMMAND sh -c "'$<TARGET_FILE:qloss>' bench ${args} 2>&1; test $? -eq 2")
   set_tests_properties("${bench_test}" PROPERTIES PASS_REGULAR_EXPRESSION "usage: qloss bench")
 endforeach()
 add_test(NAME "qloss bench: --help says what is timed and how to compare" COMMAND qloss bench --help)
@@ -72,7 +73,7 @@ add_dependencies(test_reconstruct qloss)
 function(qloss_usage_test cmd args message)
   separate_arguments(arg_list UNIX_COMMAND "${args}")
   add_test(NAME "qloss ${cmd} ${args}: usage error '${message}'"
-           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/expect_usage.sh ${cmd} "${message}" $<TARGET_FILE:qloss> ${arg_list})
+           COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/expect_usage.sh" ${cmd} "${message}" $<TARGET_FILE:qloss> ${arg_list})
 endfunction()
 qloss_usage_test(train "" "--data DIR is required")
 qloss_usage_test(train "--bogus" "unknown option '--bogus'")
@@ -162,7 +163,7 @@ add_dependencies(test_reliability qloss)
 qloss_add_test(test_soak LIBS qloss_tools SOURCES test_soak.cpp)
 # A real-data test without ../shared must be reported as skipped: its executable exits 77.
 add_test(NAME "tests: a real-data test without ../shared exits 77 (ctest: skipped)"
-         COMMAND sh -c "QLOSS_SHARED=/nonexistent $<TARGET_FILE:test_prep> '-tc=prep: the paper*'; test $? -eq 77")
+         COMMAND sh -c "QLOSS_SHARED=/nonexistent '$<TARGET_FILE:test_prep>' '-tc=prep: the paper*'; test $? -eq 77")
 
 # Using the embedding (issue #16): qloss embed, nearest, interpolate and render --embedding, run on
 # a model trained in the test; their --help and usage errors.
@@ -199,12 +200,12 @@ if(TARGET qloss-mpi)
   target_link_libraries(mpi_sum_check PRIVATE qloss_mpi_comm)
   foreach(ranks 2 3 4)
     set(mpi_test "qloss-mpi: a sum across ${ranks} ranks is the tree sum on every rank")
-    add_test(NAME "${mpi_test}" COMMAND sh -c "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ${MPIEXEC_EXECUTABLE} --oversubscribe -n ${ranks} $<TARGET_FILE:mpi_sum_check>")
+    add_test(NAME "${mpi_test}" COMMAND sh -c "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '${MPIEXEC_EXECUTABLE}' --oversubscribe -n ${ranks} '$<TARGET_FILE:mpi_sum_check>'")
     set_tests_properties("${mpi_test}" PROPERTIES PASS_REGULAR_EXPRESSION "the tree sum on all ${ranks} ranks")
   endforeach()
   set(mpi_test "qloss-mpi: bench on 2 ranks reports communication time and bytes")
   add_test(NAME "${mpi_test}"
-           COMMAND sh -c "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ${MPIEXEC_EXECUTABLE} --oversubscribe -n 2 $<TARGET_FILE:qloss-mpi> bench --preset lite --batch 2 --points 256 --steps 1 --warmup 0 --threads 1 --mesh part")
+           COMMAND sh -c "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '${MPIEXEC_EXECUTABLE}' --oversubscribe -n 2 '$<TARGET_FILE:qloss-mpi>' bench --preset lite --batch 2 --points 256 --steps 1 --warmup 0 --threads 1 --mesh part")
   set_tests_properties("${mpi_test}" PROPERTIES PASS_REGULAR_EXPRESSION "comm +[0-9.]+ s of the median step in [0-9]+ deterministic sums")
 else()
   add_test(NAME "qloss-mpi: skipped: qloss-mpi not built"
