@@ -13,8 +13,10 @@ target_link_libraries(qloss_core_base PUBLIC Eigen3::Eigen qloss_openmp qloss_io
 add_library(qloss_core STATIC
   tensor.cpp
   autograd.cpp
+  fast/wave_sweep.cpp
   elementwise.cpp
   gemm.cpp
+  fast/gemm_kernel.cpp
   matmul.cpp
   reduce.cpp
   shape_ops.cpp

@@ -1,7 +1,7 @@
 // batch_comm.h: how the processes that share one global batch combine their partial sums —
 // data-parallel training (`qloss-mpi train`, tools/mpi/). Each of R ranks runs forward and
 // backward on its shard of every global batch; BatchNorm's statistics and backward sums
-// (nn/bn_kernels.h), the step's loss values and the parameter gradients (tools/train/) are sums
+// (nn/fast/bn_kernels.h), the step's loss values and the parameter gradients (tools/train/) are sums
 // over the whole batch, so the ranks add their per-shard partials here.
 //
 // One process-wide communicator, batch_comm(). By default it is the single-process one: rank 0 of

@@ -10,9 +10,10 @@
 // tiles: one job per tile and batch). Each element of C is one chain of fused multiply-adds over
 // k in order, from 0 (or C's old value when accumulating), the same whatever its place in the
 // tile: a product over some rows or columns gives the same bits as those rows or columns of the
-// whole product, at any thread count (gemm.cpp: our own kernel).
-// gemm_reference is the same product as a naive loop, the kernel's test oracle
-// (tests/core/test_gemm.cpp); both are in gemm.cpp.
+// whole product, at any thread count.
+// Gemm::run computes it with the tier's kernel (core/kernels.h): gemm_plain, the chains as plain
+// loops (gemm.cpp), or gemm_fast, our tiled, packed, register-blocked kernel
+// (core/fast/gemm_kernel.cpp). The two give the same bits (tests/core/test_gemm.cpp).
 #pragma once
 #include <cstdint>
 
@@ -29,8 +30,9 @@ struct Gemm {
   void run(const float* A, const float* B, float* C) const;
 };
 
-// The same C (+)= op(A) op(B) as g.run(A, B, C) — every field of g honoured — as three plain loops,
-// each element's K terms summed in order in double: slow, obviously right, for tests only.
-void gemm_reference(const Gemm& g, const float* A, const float* B, float* C);
+// The product as loops over rows of C, each element's fma chain in order (gemm.cpp).
+void gemm_plain(const Gemm& g, const float* A, const float* B, float* C);
+// The same bits by tiles, packed panels and a register-blocked micro-kernel (core/fast/gemm_kernel.cpp).
+void gemm_fast(const Gemm& g, const float* A, const float* B, float* C);
 
 }  // namespace qloss

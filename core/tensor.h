@@ -51,7 +51,7 @@ struct TensorImpl;
 // The record of one op in the graph: its inputs and how to push the output's gradient into them.
 struct Node {
   Op op{};  // which op recorded it (core/op_list.h)
-  int group = -1;  // the NodeGroup it was recorded in (core/autograd.h), -1 for none
+  int group = -1;  // the NodeGroup it was recorded in (core/fast/wave_sweep.h), -1 for none
   std::vector<std::shared_ptr<TensorImpl>> inputs;
   std::function<void(TensorImpl& out)> backward;  // reads out.grad, accumulates into inputs' grad
 };

@@ -1,4 +1,5 @@
-# qloss_nn: modules, layers, BatchNorm, initialisation, Adam, checkpoints (on top of core).
+# qloss_nn: modules, layers, BatchNorm, initialisation, Adam, checkpoints (on top of core); the
+# plain model, and in fast/ the fused kernels of the fast tier (core/kernels.h).
 add_library(qloss_nn STATIC
   module.cpp
   layers.cpp
@@ -9,10 +10,15 @@ add_library(qloss_nn STATIC
   checkpoint.cpp
   knn.cpp
   edge_conv.cpp
-  bn_relu_conv.cpp
   dgcnn.cpp
   atlasnet.cpp
   autoencoder.cpp
   update_bn.cpp
+  fast/batch_norm_fused.cpp
+  fast/layers_fused.cpp
+  fast/knn_fast.cpp
+  fast/edge_conv_fused.cpp
+  fast/bn_relu_conv.cpp
+  fast/patch_fused.cpp
 )
 target_link_libraries(qloss_nn PUBLIC qloss_core)

@@ -5,10 +5,9 @@
 // [uv, z] (c = latent + 2 channels): c -> c -> c/2 -> c/4 -> 3, BN + ReLU on the hidden layers,
 // tanh out (the paper code's PointGenCon). M points per patch: uv uniform random while training,
 // a regular grid at inference. Names: decoder.<p>.conv1..conv4, bn1..bn3.
-// PyTorch's patch reads relu(bn1(conv1(x))), relu(bn2(conv2(x))), relu(bn3(conv3(x))), tanh(conv4(x));
-// ours runs the same chain as three blocks, each one fused op: conv1 on [uv, z] with bn1 → ReLU →
-// conv2 (patch_front), then two hidden layers that each fuse bn_i → ReLU with the conv that reads
-// them (bn_relu_conv).
+// A patch reads relu(bn1(conv1(x))), relu(bn2(conv2(x))), relu(bn3(conv3(x))), tanh(conv4(x)) on
+// x = [uv; z], as PyTorch's; the fast tier runs the same chain as three fused ops and the patches
+// one per thread (nn/fast/patch_fused.h).
 #pragma once
 #include <memory>
 #include <vector>
@@ -16,46 +15,13 @@
 #include "core/rng.h"
 #include "core/batch_comm.h"
 #include "nn/batchnorm.h"
-#include "nn/bn_relu_conv.h"
 #include "nn/layers.h"
 
 namespace qloss {
 
-// The first layer on [uv; z] without repeating z per point: W_uv uv + W_z z_b + bias (exact up to
-// rounding). uv (1, 2, B M), z (B, c − 2) -> (1, C, B M). atlasnet.cpp holds patch_input_forward,
-// patch_input_backward and the reference side by side.
-Tensor patch_input(const Tensor& uv, const Tensor& z, const Conv1d& conv);
-// The same from core ops, conv(concat(uv, z repeated for each of a shape's M columns)): the oracle.
-Tensor patch_input_reference(const Tensor& uv, const Tensor& z, const Conv1d& conv);
-
-// The front of a patch as one op: patch_input (conv1), then bn1 → ReLU → conv2 as bn_relu_conv,
-// uv (1, 2, B M), z (B, c − 2) -> (1, C2, B M). conv1's output h (1, C1, B M), the widest tensor of
-// the patch, is recomputed in the backward from uv and z (a pass and a B x C1 product) rather than
-// kept: 41 MB less at the paper's batch 4, the same bits as the two ops.
-Tensor patch_front(const Tensor& uv, const Tensor& z, const Conv1d& conv1, BatchNorm& bn, const Conv1d& conv2);
-// The same as the two ops, bn_relu_conv(patch_input(uv, z, conv1), bn, conv2, B): the oracle.
-Tensor patch_front_reference(const Tensor& uv, const Tensor& z, const Conv1d& conv1, BatchNorm& bn,
-                             const Conv1d& conv2);
-
-// The blocks of a patch, each owning its layers and computing with one fused op. Not Modules of
-// their own: the patch registers their conv and BN under the paper's names.
-struct PatchFront {  // conv1 on [uv; z] → bn1 → ReLU → conv2
-  PatchFront(int64_t in, int64_t mid, int64_t out) : conv1(in, mid), bn(mid), conv2(mid, out) {}
-  Tensor forward(const Tensor& uv, const Tensor& z) { return patch_front(uv, z, conv1, bn, conv2); }
-
-  Conv1d conv1;
-  BatchNorm1d bn;  // bn1
-  Conv1d conv2;
-};
-
-struct BnReluConv {  // bn_i → ReLU → conv_{i+1}: x (1, in, B M) -> (1, out, B M)
-  BnReluConv(int64_t in, int64_t out) : bn(in), conv(in, out) {}
-  // shapes: the B shapes whose points are x's columns (B runs of M), for the per-shape sums.
-  Tensor forward(const Tensor& x, int64_t shapes) { return bn_relu_conv(x, bn, conv, shapes); }
-
-  BatchNorm1d bn;
-  Conv1d conv;
-};
+// [uv; z] for a patch: uv (1, 2, B M) and z (B, L) -> (1, L + 2, B M), z_b repeated for each of
+// its shape's M columns (column b M + m is point m of shape b).
+Tensor with_latent(const Tensor& uv, const Tensor& z);
 
 class PointGenCon : public Module {
  public:
@@ -63,8 +29,8 @@ class PointGenCon : public Module {
   // uv (1, 2, B M) and the latent z (B, c − 2) -> (1, 3, B M); column b M + m is point m of shape b.
   Tensor forward(const Tensor& uv, const Tensor& z);
 
-  PatchFront front;                // conv1, bn1, conv2
-  BnReluConv hidden2, hidden3;     // (bn2, conv3), (bn3, conv4)
+  Conv1d conv1, conv2, conv3, conv4;  // c -> c -> c/2 -> c/4 -> 3
+  BatchNorm1d bn1, bn2, bn3;
 };
 
 class AtlasNetDecoder : public Module {

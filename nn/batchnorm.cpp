@@ -1,122 +1,90 @@
-// batchnorm.cpp: the batch_norm op — forward, backward and the reference composed from core ops,
-// side by side — and the BatchNorm modules. The arithmetic it shares with the fused ops is in
-// bn_kernels.h.
+// batchnorm.cpp: the batch_norm op — its forward and its derivative rule side by side, in plain
+// loops — and the BatchNorm modules, which call it (or, in the fast tier, batch_norm_fused,
+// nn/fast/batch_norm_fused.h).
 #include "nn/batchnorm.h"
 
-#include <array>
+#include <cmath>
+#include <vector>
 
 #include "core/autograd.h"
 #include "core/error.h"
-#include "core/ops.h"
+#include "core/kernels.h"
 #include "core/parallel.h"
-#include "nn/bn_kernels.h"
+#include "nn/fast/batch_norm_fused.h"
 
 namespace qloss {
 
-// ---- batch_norm: x (B, C, L) -> y (B, C, L), n = B L values per channel (see batchnorm.h).
-
-// What the backward needs: the input and γ, and the forward's per-channel mean, rstd and mode.
-struct BatchNormSaved {
-  Tensor x, weight;
-  BnTerms t;
-  int64_t B, C, L;
-};
-
-// Forward: mean and var per channel (double, two passes, bn_kernels.h's lane_sums: per shape, then
-// the shapes' tree; training) or the running statistics (eval), then y = x · scale + shift =
-// γ (x − mean) rstd + β. One thread per channel.
-static BnTerms batch_norm_forward(const float* x, int64_t B, int64_t C, int64_t L, const BnLayer& bn, float* y) {
-  auto per_channel = [&](auto f) {  // Σ over (b, l) of f(value, c)
-    std::vector<double> s(static_cast<size_t>(C), 0.0);
-    parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
-      for (int64_t c = c0; c < c1; ++c)
-        s[size_t(c)] = lane_sums<1>(B, L, [&](int64_t b, int64_t l) {
-          return std::array<double, 1>{f(x[(b * C + c) * L + l], c)};
-        })[0];
-    });
-    return s;
-  };
-  const BnTerms t = bn_terms(
-      bn, B * L, [&] { return per_channel([](float v, int64_t) { return double(v); }); },
-      [&](const std::vector<double>& mean) {
-        return per_channel([&](float v, int64_t c) {
-          const double d = v - mean[size_t(c)];
-          return d * d;
-        });
-      });
-  parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
-    for (int64_t c = c0; c < c1; ++c) {
-      const float scale = t.scale[size_t(c)], shift = t.shift[size_t(c)];
-      for (int64_t b = 0; b < B; ++b)
-        for (int64_t l = 0; l < L; ++l) y[(b * C + c) * L + l] = x[(b * C + c) * L + l] * scale + shift;
-    }
-  });
-  return t;
-}
-
-// Backward, with g = dL/dy and x̂ = (x − mean) rstd:
-//   dβ = Σ g,   dγ = Σ g x̂,
-//   dx = γ rstd (g − (Σ g + x̂ Σ g x̂) / n)   in training (mean and var depend on x),
-//   dx = γ rstd g                           in eval (running statistics are constants).
-// gx, gw, gb accumulate; each may be null.
-static void batch_norm_backward(const BatchNormSaved& s, const float* g, float* gx, float* gw, float* gb) {
-  const int64_t B = s.B, C = s.C, L = s.L;
-  const float* px = s.x.data();
-  std::vector<double> sums(size_t(2 * C));  // [Σ g | Σ g x̂], per shape then the tree (lane_sums)
-  parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
-    for (int64_t c = c0; c < c1; ++c) {
-      const double mean = s.t.mean[size_t(c)], rstd = s.t.rstd[size_t(c)];
-      const std::array<double, 2> t = lane_sums<2>(B, L, [&](int64_t b, int64_t l) {
-        const int64_t i = (b * C + c) * L + l;
-        return std::array<double, 2>{double(g[i]), g[i] * (px[i] - mean) * rstd};
-      });
-      sums[size_t(c)] = t[0];
-      sums[size_t(C + c)] = t[1];
-    }
-  });
-  const BnGrad d = bn_grad(s.t, sums, s.weight.data(), gw, gb);
-  if (gx) bn_add_input_grad(s.t, d, g, px, B, C, L, gx);
-}
-
-// The op: checks, forward, and a tape entry whose closure calls batch_norm_backward.
-static Tensor batch_norm_op(const Tensor& x, const Tensor& weight, const Tensor& bias, const BnLayer& bn) {
-  QLOSS_CHECK(x.rank() >= 2, "batch_norm: input of shape ", x.shape().str(), " has no channel axis");
-  const int64_t B = x.size(0), C = x.size(1), L = x.numel() / std::max<int64_t>(1, B * C), n = B * L;
-  QLOSS_CHECK(weight.numel() == C && bias.numel() == C && bn.channels == C, "batch_norm: input of shape ",
-              x.shape().str(), " has ", C, " channels but the layer has ", weight.numel());
-  // Sharded over ranks (core/batch_comm.h), one value here may be one of many: bn_terms checks the whole batch's.
-  QLOSS_CHECK(!bn.training || n > 1 || batch_comm().size() > 1,
-              "batch_norm: training needs more than one value per channel, input shape ", x.shape().str());
-  Tensor y = empty_like_shape(x.shape());
-  BatchNormSaved saved{x, weight, batch_norm_forward(x.data(), B, C, L, bn, y.data()), B, C, L};
-  record(y, Op::batch_norm, {x, weight, bias}, [s = std::move(saved), bias](TensorImpl& out) {
-    batch_norm_backward(s, out.grad.data(), grad_or_null(s.x), grad_or_null(s.weight), grad_or_null(bias));
-  });
-  return y;
-}
-
+// ---- batch_norm: x (B, C, L) -> y (B, C, L), statistics per channel c over its n = B L values.
+//
+// Forward, for each channel (one thread per channel; sums in double, in order):
+//   training: μ = Σ x / n,  σ² = Σ (x − μ)² / n  (biased), and the running statistics move:
+//             running_mean ← (1 − m) running_mean + m μ,
+//             running_var  ← (1 − m) running_var  + m σ² n / (n − 1)   (unbiased, as PyTorch)
+//   eval:     μ, σ² = running_mean, running_var
+//   x̂ = (x − μ) / √(σ² + ε),   y = γ x̂ + β
+// Backward, with g = ∂L/∂y:
+//   ∂β = Σ g,  ∂γ = Σ g x̂,
+//   ∂x = γ / √(σ² + ε) · (g − (Σ g + x̂ Σ g x̂) / n)   in training (μ and σ² depend on x),
+//   ∂x = γ / √(σ² + ε) · g                          in eval.
 Tensor batch_norm(const Tensor& x, const Tensor& weight, const Tensor& bias, Tensor& running_mean,
                   Tensor& running_var, bool training, float momentum, float eps) {
-  QLOSS_CHECK(running_mean.numel() == weight.numel() && running_var.numel() == weight.numel(),
-              "batch_norm: running statistics of ", running_mean.numel(), " and ", running_var.numel(),
-              " values for a layer of ", weight.numel(), " channels");
-  const BnLayer bn{weight.numel(), weight.data(),  bias.data(), running_mean.data(), running_var.data(), nullptr,
-                   momentum,       eps,            training};
-  return batch_norm_op(x, weight, bias, bn);
-}
-
-// Composed from core ops: mean, sub, square, sqrt, div, mul, add over (B, C, L) with (1, C, 1)
-// statistics — the batch's (training) or the running ones (eval). Updates nothing.
-Tensor batch_norm_reference(const Tensor& x, const Tensor& weight, const Tensor& bias, const Tensor& running_mean,
-                            const Tensor& running_var, bool training, float eps) {
-  const int64_t B = x.size(0), C = x.size(1), L = x.numel() / (B * C);
-  const Tensor x3 = reshape(x, {B, C, L});
-  const Tensor mu = training ? mean(mean(x3, 2, true), 0, true) : reshape(running_mean, {1, C, 1});  // (1, C, 1)
-  const Tensor d = sub(x3, mu);
-  const Tensor var = training ? mean(mean(square(d), 2, true), 0, true) : reshape(running_var, {1, C, 1});  // biased
-  Tensor y = div(d, sqrt(add_scalar(var, eps)));
-  y = add(mul(y, reshape(weight, {C, 1})), reshape(bias, {C, 1}));
-  return reshape(y, x.shape().vec());
+  QLOSS_CHECK(x.rank() >= 2, "batch_norm: input of shape ", x.shape().str(), " has no channel axis");
+  const int64_t B = x.size(0), C = x.size(1), L = x.numel() / std::max<int64_t>(1, B * C), n = B * L;
+  QLOSS_CHECK(weight.numel() == C && bias.numel() == C && running_mean.numel() == C && running_var.numel() == C,
+              "batch_norm: input of shape ", x.shape().str(), " has ", C, " channels but the layer has ", weight.numel());
+  QLOSS_CHECK(!training || n > 1, "batch_norm: training needs more than one value per channel, input shape ",
+              x.shape().str());
+  auto at = [=](int64_t b, int64_t c, int64_t l) { return (b * C + c) * L + l; };
+  Tensor y = empty_like_shape(x.shape()), xhat = empty_like_shape(x.shape());
+  std::vector<float> rstd(static_cast<size_t>(C));  // 1 / √(σ² + ε), for the backward
+  const float *px = x.data(), *gamma = weight.data(), *beta = bias.data();
+  float *py = y.data(), *ph = xhat.data(), *rm = running_mean.data(), *rv = running_var.data();
+  parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      double mu = rm[c], var = rv[c];
+      if (training) {
+        double sum = 0.0, centred = 0.0;
+        for (int64_t b = 0; b < B; ++b)
+          for (int64_t l = 0; l < L; ++l) sum += px[at(b, c, l)];
+        mu = sum / double(n);
+        for (int64_t b = 0; b < B; ++b)
+          for (int64_t l = 0; l < L; ++l) centred += (px[at(b, c, l)] - mu) * (px[at(b, c, l)] - mu);
+        var = centred / double(n);
+        rm[c] = float((1.0 - momentum) * rm[c] + momentum * mu);
+        rv[c] = float((1.0 - momentum) * rv[c] + momentum * var * double(n) / double(n - 1));
+      }
+      rstd[size_t(c)] = float(1.0 / std::sqrt(var + double(eps)));
+      for (int64_t b = 0; b < B; ++b)
+        for (int64_t l = 0; l < L; ++l) {
+          const int64_t i = at(b, c, l);
+          ph[i] = float((px[i] - mu) * rstd[size_t(c)]);
+          py[i] = gamma[c] * ph[i] + beta[c];
+        }
+    }
+  });
+  record(y, Op::batch_norm, {x, weight, bias}, [=](TensorImpl& out) {
+    const float* g = out.grad.data();
+    const float* h = xhat.data();
+    float *gx = grad_or_null(x), *gw = grad_or_null(weight), *gb = grad_or_null(bias);
+    parallel_for(C, 1, [&](int64_t c0, int64_t c1) {
+      for (int64_t c = c0; c < c1; ++c) {
+        double sum_g = 0.0, sum_gh = 0.0;
+        for (int64_t b = 0; b < B; ++b)
+          for (int64_t l = 0; l < L; ++l) sum_g += g[at(b, c, l)], sum_gh += double(g[at(b, c, l)]) * h[at(b, c, l)];
+        if (gb) gb[c] += float(sum_g);
+        if (gw) gw[c] += float(sum_gh);
+        if (!gx) continue;
+        const double scale = double(weight.data()[c]) * rstd[size_t(c)];
+        for (int64_t b = 0; b < B; ++b)
+          for (int64_t l = 0; l < L; ++l) {
+            const int64_t i = at(b, c, l);
+            const double d = training ? g[i] - (sum_g + h[i] * sum_gh) / double(n) : g[i];
+            gx[i] += float(scale * d);
+          }
+      }
+    });
+  });
+  return y;
 }
 
 BatchNorm::BatchNorm(int64_t c, int rank, float eps_, float momentum_)
@@ -140,7 +108,9 @@ Tensor BatchNorm::forward(const Tensor& x) {
   const bool ok = spatial_rank == 2 ? x.rank() == 4 : (x.rank() == 2 || x.rank() == 3);
   QLOSS_CHECK(ok, spatial_rank == 2 ? "BatchNorm2d expects (B, C, H, W)" : "BatchNorm1d expects (B, C) or (B, C, L)",
               ", got shape ", x.shape().str());
-  return batch_norm_op(x, weight, bias, bn_layer(*this));
+  if (!plain_kernels()) return batch_norm_fused(*this, x);  // counts num_batches_tracked itself
+  if (is_training()) ++num_batches_tracked;
+  return batch_norm(x, weight, bias, running_mean, running_var, is_training(), momentum, eps);
 }
 
 }  // namespace qloss

@@ -7,10 +7,9 @@
 //             running_var  ← (1 − m) running_var + m var · n / (n − 1)   (unbiased), m = momentum
 //   eval:     the running statistics take the place of mean and var.
 //   backward: dβ = Σ g, dγ = Σ g x̂, dx = γ rstd (g − (Σ g + x̂ Σ g x̂)/n) (training), γ rstd g (eval)
-// One op (batch_norm) rather than a composition of ~10 elementwise ops: it is on every layer of the
-// model. batchnorm.cpp holds batch_norm_forward, batch_norm_backward and batch_norm_reference side
-// by side; the statistics, running update, counter and dx are bn_kernels.h's, shared with the fused
-// ops that contain a BN (edge_conv.h, bn_relu_conv.h).
+// One op (batch_norm) rather than a composition of ~10 elementwise ops: μ, σ², x̂ and the rule
+// for ∂x are then in one readable place (batchnorm.cpp). The fast tier's batch_norm_fused
+// (nn/fast/batch_norm_fused.h) computes the same with per-shape sums that shard over MPI ranks.
 #pragma once
 #include "nn/module.h"
 
@@ -21,15 +20,10 @@ namespace qloss {
 Tensor batch_norm(const Tensor& x, const Tensor& weight, const Tensor& bias, Tensor& running_mean,
                   Tensor& running_var, bool training, float momentum, float eps);
 
-// The same output composed from core ops (mean, sub, square, sqrt, div, mul, add) with the batch's
-// statistics (training) or the running ones (eval); updates nothing: batch_norm's test oracle.
-Tensor batch_norm_reference(const Tensor& x, const Tensor& weight, const Tensor& bias, const Tensor& running_mean,
-                            const Tensor& running_var, bool training, float eps);
-
 class BatchNorm : public Module {
  public:
   BatchNorm(int64_t channels, int spatial_rank, float eps = 1e-5f, float momentum = 0.1f);
-  Tensor forward(const Tensor& x);  // batch_norm with this layer's state; counts training batches
+  Tensor forward(const Tensor& x);  // batch_norm (fast tier: batch_norm_fused) with this layer's state; counts training batches
   void reset_parameters(Rng& rng) override;
 
   Tensor weight, bias, running_mean, running_var;

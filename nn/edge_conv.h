@@ -1,54 +1,30 @@
-// edge_conv.h: the two fused blocks of the DGCNN encoder, each one op with its own backward.
+// edge_conv.h: the blocks of the DGCNN encoder (Wang et al. 2019), EdgeConv and the head.
 //
-// EdgeConv (Wang et al. 2019) on feat (B, N, D) with neighbours (B, N, k):
-//   y_ijc = Σ_d W_cd [f_i, f_j − f_i]_d       1x1 conv on the edge feature, W = [W1 | W2] (C, 2D)
-//   h_ic  = max over j of LeakyReLU(BN2d(y))  BN statistics over all B·N·k edges per channel
-// Fused, exactly up to rounding: W [f_i, f_j − f_i] = (W1 − W2) f_i + W2 f_j, so the conv runs
-// once per point — P = f (W1 − W2)ᵀ and Q = f W2ᵀ, (B N, C) each — and y_ij = P_i + Q_j is formed
-// on the fly while computing the statistics and the max. No (B, 2D, N, k) tensor exists: the
-// backward keeps P and Q and finds the argmax again, and k times fewer FLOPs go through the conv.
-//
-// The head: x (B, N, D) channels-last -> 1x1 conv (no bias) -> BN -> LeakyReLU -> max over the N
-// points -> (B, C), keeping only the argmax and the conv output there (B·C values) for the
-// backward. Its dy is sparse + per-channel constant + a term linear in y − μ = (x − x̄) Wᵀ, so dW
-// and dx go through the D x D scatter matrix of the centred input (edge_conv.cpp): about a third of
-// the composed backward's FLOPs when C ≫ D, exact up to rounding.
-//
-// Backward of both (BN training mode; g = dL/dh at the argmax, zero elsewhere, n values/channel):
-//   dγ = Σ g x̂,  dβ = Σ g,  dy = γ rstd (g − Σg/n − x̂ Σ(g x̂)/n)   (eval mode: dy = γ rstd g)
-// and for EdgeConv dP_i = Σ_j dy_ij, dQ_j = Σ_{i: j ∈ N(i)} dy_ij in closed form from per-point
-// sums (no per-edge gradient is stored). edge_conv.cpp holds each op's saved state, *_forward and
-// *_backward side by side, and the references composed from core ops below: the test oracles
-// (tests/nn/test_fused.cpp); both are checked against PyTorch.
+// EdgeConv on features f (B, N, D) with each point's k neighbours j ∈ N(i) (nn/knn.h):
+//   e_ij = [f_i, f_j − f_i]                        the edge feature, 2D channels
+//   y_ij = W e_ij                                  1x1 conv, W (C, 2D), no bias
+//   h_i  = max over j of LeakyReLU(BN2d(y_ij))     BN statistics over all B·N·k edges per channel
+// The head on x (B, N, D): max over the N points of LeakyReLU(BN(W x_i)) -> (B, C).
+// edge_conv.cpp writes both as the PyTorch model does, from core's ops and nn's layers — their
+// gradients are those ops' rules. In the fast tier each is one fused op instead
+// (nn/fast/edge_conv_fused.h: no (B, 2D, N, k) edge tensor, a closed-form backward).
 #pragma once
 #include "nn/batchnorm.h"
 #include "nn/layers.h"
 
 namespace qloss {
 
-// Fused EdgeConv: feat (B, N, D), neighbours (B, N, k) -> (B, N, C), channels last. Updates bn's
-// running statistics and counter in training, as bn.forward does.
-Tensor edge_conv(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn, float slope);
+// The plain layers (edge_conv.cpp), whatever the tier: feat (B, N, D), neighbours (B, N, k) ->
+// (B, N, C); x (B, N, D) -> (B, C). Each updates bn's running statistics in training.
+Tensor edge_conv_plain(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn, float slope);
+Tensor encoder_head_plain(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope);
 
-// The same layer composed from core ops as the PyTorch reference writes it (gather, concat,
-// permute, conv, BN, LeakyReLU, max over k): the test oracle. Output (B, N, C) like edge_conv.
-Tensor edge_conv_reference(const Tensor& feat, const Indices& neighbours, const Conv2d& conv, BatchNorm& bn,
-                           float slope);
-
-// Fused head: x (B, N, D) -> max over points of LeakyReLU(BN(x Wᵀ)) -> (B, C); conv without bias.
-Tensor conv_bn_lrelu_max(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope);
-
-// The head composed: transpose to (B, D, N, 1), Conv2d, BN, LeakyReLU, max over points: the oracle.
-Tensor conv_bn_lrelu_max_reference(const Tensor& x, const Conv2d& conv, BatchNorm& bn, float slope);
-
-// The two blocks of the encoder as layers that own their conv and BN and compute with the fused
-// op: PyTorch's conv → bn → LeakyReLU → max in one forward. Not Modules of their own: the encoder
-// registers conv and bn under the paper's names (conv1, bn1, ...), so the state_dict is the PyTorch
-// model's.
+// The two blocks own their conv and BN. Not Modules of their own: the encoder registers conv and
+// bn under the paper's names (conv1, bn1, ...), so the state_dict is the PyTorch model's.
 struct EdgeConv {
   EdgeConv(int64_t in, int64_t out, float slope_) : conv(2 * in, out, false), bn(out), slope(slope_) {}
   // feat (B, N, in), neighbours (B, N, k) -> (B, N, out)
-  Tensor forward(const Tensor& feat, const Indices& neighbours) { return edge_conv(feat, neighbours, conv, bn, slope); }
+  Tensor forward(const Tensor& feat, const Indices& neighbours);
 
   Conv2d conv;  // (out, 2 in, 1, 1), no bias
   BatchNorm2d bn;
@@ -57,7 +33,7 @@ struct EdgeConv {
 
 struct EncoderHead {
   EncoderHead(int64_t in, int64_t out, float slope_) : conv(in, out, false), bn(out), slope(slope_) {}
-  Tensor forward(const Tensor& x) { return conv_bn_lrelu_max(x, conv, bn, slope); }  // (B, N, in) -> (B, out)
+  Tensor forward(const Tensor& x);  // (B, N, in) -> (B, out)
 
   Conv2d conv;  // (out, in, 1, 1), no bias
   BatchNorm2d bn;

@@ -41,7 +41,7 @@ namespace qloss {
 
 static const char* kBenchUsage =
     "usage: qloss bench [--preset paper|lite] [--batch B] [--points N] [--encoder-points M] [--threads T]\n"
-    "                   [--steps S] [--warmup W] [--mesh FILE] [--json FILE] [--ops]\n"
+    "                   [--steps S] [--warmup W] [--mesh FILE] [--json FILE] [--ops] [--kernels plain|fast]\n"
     "       qloss bench --chamfer [--batch B] [--points N] [--threads T] [--reps R] [--json FILE]";
 
 // The stages of a step, in order, as the StageTimer scopes name them, and what each one covers.
@@ -82,6 +82,7 @@ static const char* kBenchHelp =
     "  --points N      input points per shape (default 2500; at least 25 and k)\n"
     "  --encoder-points M  the encoder sees M of the N points, as `qloss train --encoder-points` (default: all)\n"
     "  --threads T     OpenMP threads (default: all cores)\n"
+    "  --kernels K     fast (default) or plain: the tier to time (core/kernels.h; qloss train --help)\n"
     "  --steps S       timed steps (default 5)\n"
     "  --warmup W      untimed steps first (default 2)\n"
     "  --mesh FILE     the mesh to copy instead of sample.obj ('part': the generated one)\n"
@@ -260,6 +261,7 @@ static void write_step_json(const StepOptions& o, const BenchInput& in, const st
   j.set("patches", Json::integer(o.model.patches));
   j.set("k", Json::integer(o.model.k));
   j.set("threads", Json::integer(o.threads));
+  j.set("kernels", Json::string(kernels_name(kernels())));
   j.set("warmup", Json::integer(o.warmup));
   j.set("steps", Json::integer(o.steps));
   j.set("input", Json::string(in.source));
@@ -324,8 +326,9 @@ static int step_mode(const StepOptions& o) {
   model.train();
   Adam opt(model.named_parameters(), AdamOptions{1e-4, 0.9, 0.999, 1e-8, 0.0});
   const LossWeights weights{1.0, 1.0};
-  std::printf("qloss bench: training step, %s model (%lld parameters), batch %lld, threads %lld\n",
-              o.model.preset.c_str(), (long long)model.parameter_count(), (long long)o.B, (long long)o.threads);
+  std::printf("qloss bench: training step, %s model (%lld parameters), batch %lld, threads %lld, %s kernels\n",
+              o.model.preset.c_str(), (long long)model.parameter_count(), (long long)o.B, (long long)o.threads,
+              kernels_name(kernels()));
   if (ranks > 1) std::printf("ranks:  %d under MPI, %lld shapes each\n", ranks, (long long)(hi - lo));
   std::printf("input:  %s\n        %lld copies, %s; %lld output points (%lld patches x %lld)\n", in.source.c_str(),
               (long long)o.B, in.points.c_str(), (long long)o.model.points, (long long)o.model.patches,
@@ -346,8 +349,7 @@ static int step_mode(const StepOptions& o) {
     LossValues v;
     {
       StageTimer other("other");  // every stage is nested in it: "other" keeps what none of them covers
-      v = train_step(model, opt, mine[size_t(i % 2)], uv, weights, Reduction::PaperSum, where, InjectNan::None,
-                     std::nullopt, Update::InBackward, shard);
+      v = train_step(model, opt, mine[size_t(i % 2)], uv, StepLoss{weights, Reduction::PaperSum, std::nullopt, where, shard});
     }
     StepTiming s{seconds_since(t0), profile_read(), traffic_since(before)};  // v: the whole batch's loss
     std::printf("%-7s %3lld  %8.3f s  ", i < o.warmup ? "warm-up" : "step", (long long)(i + 1), s.seconds);
@@ -431,6 +433,8 @@ static int bench_command(int argc, char** argv) {
   if (o.mesh == "part") o.mesh.clear();  // the generated stand-in, as without $QLOSS_SHARED
   o.json = json;
   o.ops = args.flag("ops");
+  set_kernels(kernels_flag(args));
+  if (plain_kernels() && batch_comm().size() > 1) throw UsageError("--kernels plain runs in one process (qloss-mpi: fast)");
   args.finish();
   if (N < o.model.patches || N < o.model.k)
     throw UsageError("--points must be at least " + std::to_string(std::max(o.model.patches, o.model.k)) +

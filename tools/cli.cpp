@@ -92,4 +92,11 @@ void Args::finish() const {
     if (!used_.count(name)) throw UsageError("unknown option '--" + name + "'");
 }
 
+Kernels kernels_flag(Args& a) {
+  const std::string text = a.text("kernels", "fast");
+  Kernels k = Kernels::fast;
+  if (!parse_kernels(text, k)) throw UsageError("--kernels must be plain or fast, got '" + text + "'");
+  return k;
+}
+
 }  // namespace qloss

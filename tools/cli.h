@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/kernels.h"
 
 namespace qloss {
 
@@ -34,4 +35,6 @@ class Args {
   bool help_ = false;
 };
 
+// --kernels plain|fast (default fast): the tier that computes the model (core/kernels.h).
+Kernels kernels_flag(Args& a);
 }  // namespace qloss

@@ -21,7 +21,7 @@ namespace qloss {
 namespace fs = std::filesystem;
 
 static const char* kEvalUsage = "usage: qloss eval RUN_DIR|CHECKPOINT [--data DIR] [--split test|train] [--out DIR] [--threads T]\n"
-    "                  [--sharp-angle DEG]";
+    "                  [--sharp-angle DEG] [--kernels plain|fast]";
 
 static const char* kEvalHelp =
     "Evaluate a trained model with the paper's metrics.\n\n%s\n\n"
@@ -30,7 +30,8 @@ static const char* kEvalHelp =
     "  --data DIR          the dataset (default: the one the run was trained on)\n"
     "  --split S           test (default) or train\n"
     "  --out DIR           where eval.csv and eval.md go (default RUN_DIR/eval_<split>)\n"
-    "  --sharp-angle DEG   the dihedral angle from which an input edge is sharp (default 30)\n\n"
+    "  --sharp-angle DEG   the dihedral angle from which an input edge is sharp (default 30)\n"
+    "  --kernels K         fast (default) or plain: the tier that runs the model (qloss train --help)\n\n"
     "Per shape: Chamfer distance x10^3, Metro error x10 (Hausdorff distance to the AtlasNet patch\n"
     "meshes), F-score at 1%% of the bounding diagonal, normal consistency and the quadric loss; the\n"
     "summary gives median and max of the first two as the paper's Table 1. Then the sharp features,\n"
@@ -43,7 +44,8 @@ static const char* kEvalHelp =
 
 static const char* kReconUsage =
     "usage: qloss reconstruct RUN_DIR|CHECKPOINT SAMPLE|MESH... --out DIR [--components largest|all] "
-    "[--vertices V] [--min-vertices N]";
+    "[--vertices V] [--min-vertices N]\n"
+    "                         [--kernels plain|fast]";
 
 static const char* kReconHelp =
     "Write a trained model's reconstructions, to open in MeshLab.\n\n%s\n\n"
@@ -60,6 +62,7 @@ static const char* kReconHelp =
     "  --vertices V     of a MESH: vertices to resample to (default: the vertex count of the run's\n"
     "                   training samples when its data folder is there, else the model's point count)\n"
     "  --min-vertices N with --components all: skip components with fewer vertices (default 100, as prep)\n"
+    "  --kernels K      fast (default) or plain: the tier that runs the model (qloss train --help)\n"
     "\nA mesh without faces, or whose components are all degenerate (fewer than 4 vertices, zero area),\n"
     "fails (exit 1) before anything is written.\n";
 
@@ -75,6 +78,7 @@ static int eval_command(int argc, char** argv) {
   EvalOptions options;
   options.sharp_angle_deg = a.real("sharp-angle", options.sharp_angle_deg, 0.01, 180.0);
   set_num_threads(int(a.integer("threads", num_threads(), 1, 1024)));
+  set_kernels(kernels_flag(a));
   a.finish();
   if (a.positional().size() != 1) throw UsageError("give one run folder or checkpoint");
   const std::string target = a.positional()[0];
@@ -159,6 +163,7 @@ static int reconstruct_command(int argc, char** argv) {
   PrepOptions o;
   o.vertices = int(a.integer("vertices", o.vertices, 4, 1 << 24));
   o.min_vertices = int(a.integer("min-vertices", o.min_vertices, 0, 1 << 30));
+  set_kernels(kernels_flag(a));
   a.finish();
   const std::vector<std::string> args = a.positional();
   if (args.size() < 2) throw UsageError("give a run folder or checkpoint and at least one sample or mesh");

@@ -18,7 +18,8 @@ namespace fs = std::filesystem;
 
 static const char* kTrainUsage =
     "usage: qloss train --data DIR[,DIR...] [--preset lite|paper] [--loss chamfer=1,quadric=1,...] [--epochs E] [--batch B]\n"
-    "                   [--lr LR] [--lr-step S] [--lr-decay G] [--augment] [--seed S] [--threads T] [--out RUN_DIR]\n"
+    "                   [--lr LR] [--lr-step S] [--lr-decay G] [--augment] [--seed S] [--threads T] [--kernels K]\n"
+    "                   [--out RUN_DIR]\n"
     "       qloss train --resume RUN_DIR [--epochs E] [--threads T]";
 
 static const char* kTrainHelp =
@@ -54,6 +55,10 @@ static const char* kTrainHelp =
     "                      still use every point. Fewer points train faster (the kNN costs N^2)\n"
     "  --seed S            every random draw follows from it (default 1)\n"
     "  --threads T         OpenMP threads (default: all cores); results do not depend on it\n"
+    "  --kernels K         plain: the model as the papers write it, from core's primitive ops — what\n"
+    "                      docs/READING.md follows; about 6x slower (qloss bench --kernels plain);\n"
+    "                      fast (default): the fused kernels of nn/fast/, the same model to rounding.\n"
+    "                      Each tier is deterministic; a run keeps its tier (config.json)\n"
     "  --out RUN_DIR       where to write (default runs/train); must not hold a run already\n"
     "  --resume RUN_DIR    continue an interrupted run exactly where it stopped\n\n"
     "RUN_DIR gets config.json, metrics.csv (per epoch: lr, train and test loss per term),\n"
@@ -131,6 +136,7 @@ static TrainConfig config_from_flags(Args& a) {
   c.bn_stats = a.text("bn-stats", "ema");
   if (c.bn_stats != "ema" && c.bn_stats != "recompute") throw UsageError("--bn-stats must be ema or recompute");
   c.seed = a.integer("seed", 1, 0, std::numeric_limits<int64_t>::max());
+  c.kernels = kernels_flag(a);
   c.out = a.text("out", "runs/train");
   return c;
 }

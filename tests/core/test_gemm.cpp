@@ -1,4 +1,4 @@
-// test_gemm.cpp: Gemm::run against gemm_reference (core/gemm.h) over odd shapes, both transposes,
+// test_gemm.cpp: the fast kernel (gemm_fast) against the plain loops (gemm_plain, core/gemm.h), bit for bit, over odd shapes, both transposes,
 // leading dimensions, batches (strided, shared, summed), accumulate on and off, at 1 and 2 threads
 // — and the two thread counts give the same bits.
 #include <doctest/doctest.h>
@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/gemm.h"
+#include "core/kernels.h"
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "core/tree_sum.h"
@@ -44,11 +45,13 @@ static std::vector<float> check_against_reference(const Gemm& g, uint64_t seed) 
   const std::vector<float> C0 = uniform_values(extent(g.M, g.N, g.ldc, cbatches, g.stride_c), rng);
   std::vector<float> fast = C0, slow = C0;
   g.run(A.data(), B.data(), fast.data());
-  gemm_reference(g, A.data(), B.data(), slow.data());
-  const double tol = 1e-6 * double(g.K * (g.sum_batches ? g.batches : 1) + 1);
-  double worst = 0.0;
-  for (size_t i = 0; i < fast.size(); ++i) worst = std::max(worst, std::abs(double(fast[i]) - double(slow[i])));
-  CHECK(worst <= tol);
+  {
+    KernelsScope plain(Kernels::plain);
+    g.run(A.data(), B.data(), slow.data());  // gemm_plain, the plain tier's loops
+  }
+  size_t differ = 0;  // the fast kernel gives the plain loops' bits
+  for (size_t i = 0; i < fast.size(); ++i) differ += fast[i] != slow[i];
+  CHECK(differ == 0);
   return fast;
 }
 
@@ -206,13 +209,18 @@ TEST_CASE("gemm: a batch sum over few tiles, run as one job per tile and batch, 
   set_num_threads(before);
 }
 
-TEST_CASE("gemm: the reference itself is a product (a 2 x 2 by hand)") {
+TEST_CASE("gemm: the plain loops are a product (2 x 2 by hand, every transpose, a batch sum)") {
   const float A[] = {1, 2, 3, 4}, B[] = {5, 6, 7, 8};
   float C[] = {1, 1, 1, 1};
-  gemm_reference({.M = 2, .N = 2, .K = 2}, A, B, C);  // accumulate: C = 1 + A B
+  gemm_plain({.M = 2, .N = 2, .K = 2}, A, B, C);  // accumulate: C = 1 + A B
   CHECK(std::vector<float>(C, C + 4) == std::vector<float>{20, 23, 44, 51});
-  gemm_reference({.trans_a = true, .M = 2, .N = 2, .K = 2, .accumulate = false}, A, B, C);  // Aᵀ B
+  gemm_plain({.trans_a = true, .M = 2, .N = 2, .K = 2, .accumulate = false}, A, B, C);  // Aᵀ B
   CHECK(std::vector<float>(C, C + 4) == std::vector<float>{26, 30, 38, 44});
+  gemm_plain({.trans_b = true, .M = 2, .N = 2, .K = 2, .accumulate = false}, A, B, C);  // A Bᵀ
+  CHECK(std::vector<float>(C, C + 4) == std::vector<float>{17, 23, 39, 53});
+  // Two 1 x 2 by 2 x 2 batches summed: [1 2] B + [3 4] B = [4 6] B.
+  gemm_plain({.M = 1, .N = 2, .K = 2, .batches = 2, .stride_a = 2, .sum_batches = true, .accumulate = false}, A, B, C);
+  CHECK(std::vector<float>(C, C + 2) == std::vector<float>{62, 72});
 }
 
 }  // namespace qloss::test

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "core/autograd.h"
+#include "core/fast/wave_sweep.h"
 #include "core/error.h"
 #include "core/ops.h"
 #include "core/parallel.h"

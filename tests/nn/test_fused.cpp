@@ -1,14 +1,16 @@
-// test_fused.cpp: the fused ops of the model — EdgeConv, the encoder head, the decoder's first
-// and hidden layers — against their references composed from core ops, which live beside each op
-// (outputs, every gradient, running statistics, train and eval). Their gradchecks are rows of
-// test_gradcheck_nn.cpp.
+// test_fused.cpp: the fast tier's fused ops — EdgeConv, the encoder head, the decoder's first and
+// hidden layers — against the plain tier's layers, composed from core ops (outputs, every
+// gradient, running statistics, train and eval). Their gradchecks are rows of test_gradcheck_nn.cpp.
 #include <doctest/doctest.h>
 
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "nn/atlasnet.h"
-#include "nn/bn_relu_conv.h"
+#include "nn/fast/bn_relu_conv.h"
 #include "nn/edge_conv.h"
+#include "nn/fast/edge_conv_fused.h"
+#include "nn/fast/patch_fused.h"
+#include "core/kernels.h"
 #include "nn/init.h"
 #include "nn/knn.h"
 #include "tests/core/gradcheck.h"
@@ -29,7 +31,7 @@ static void check_same_gradients(const Tensor& xa, const Tensor& xb, const Layer
   CHECK(a.bn.num_batches_tracked == b.bn.num_batches_tracked);
 }
 
-TEST_CASE("edge_conv: the fused layer equals its composition (train and eval, outputs, gradients, statistics)") {
+TEST_CASE("edge_conv: the fused layer equals the plain one (train and eval, outputs, gradients, statistics)") {
   // C = 6: the per-channel code alone; C = 13: one block of 8 channels in vector registers, then 5.
   for (const bool training : {true, false})
     for (const auto& [D, C] : {std::pair<int64_t, int64_t>{3, 6}, {5, 6}, {3, 13}, {4, 16}}) {
@@ -46,15 +48,18 @@ TEST_CASE("edge_conv: the fused layer equals its composition (train and eval, ou
       a.train(training);
       b.train(training);
       Tensor fused = edge_conv(f1, graph, a.conv, a.bn, 0.2f);                               // (B, N, C)
-      Tensor composed = edge_conv_reference(f2, graph, b.conv, b.bn, 0.2f);                 // (B, N, C)
+      Tensor composed = edge_conv_plain(f2, graph, b.conv, b.bn, 0.2f);                     // (B, N, C)
       check_close(fused, composed, "output", 1e-5, 1e-5);
       fused.backward(as_tensor(R, fused.shape()));
-      composed.backward(as_tensor(R, composed.shape()));
+      {
+        KernelsScope plain(Kernels::plain);  // the plain layers' backward, plain products included
+        composed.backward(as_tensor(R, composed.shape()));
+      }
       check_same_gradients(f1, f2, a, b);
     }
 }
 
-TEST_CASE("conv_bn_lrelu_max: the fused head equals its composition (train and eval)") {
+TEST_CASE("conv_bn_lrelu_max: the fused head equals the plain one (train and eval)") {
   for (const bool training : {true, false})
     for (const int64_t C : {7, 19}) {
       CAPTURE(training);
@@ -67,7 +72,7 @@ TEST_CASE("conv_bn_lrelu_max: the fused head equals its composition (train and e
       b.copy_from(a);
       a.train(training);
       b.train(training);
-      Tensor fused = conv_bn_lrelu_max(x1, a.conv, a.bn, 0.2f), composed = conv_bn_lrelu_max_reference(x2, b.conv, b.bn, 0.2f);
+      Tensor fused = conv_bn_lrelu_max(x1, a.conv, a.bn, 0.2f), composed = encoder_head_plain(x2, b.conv, b.bn, 0.2f);
       check_close(fused, composed, "output", 1e-5, 1e-5);
       fused.backward(as_tensor(R, fused.shape()));
       composed.backward(as_tensor(R, composed.shape()));
@@ -89,7 +94,8 @@ TEST_CASE("patch_input: the factored first decoder layer equals conv on [uv, z]"
   const Tensor gw = grad_of(conv.weight), gb = grad_of(conv.bias);
   conv.weight.zero_grad();
   conv.bias.zero_grad();
-  Tensor composed = patch_input_reference(uv2, z2, conv);
+  KernelsScope plain(Kernels::plain);  // conv on [uv; z], the plain patch's first layer
+  Tensor composed = conv.forward(with_latent(uv2, z2));
   composed.backward(as_tensor(R, composed.shape()));
   check_close(fused, composed, "output", 1e-5, 1e-6);
   check_close(grad_of(uv1), grad_of(uv2), "uv gradient", 1e-4, 1e-6);
@@ -123,7 +129,7 @@ TEST_CASE("patch_front: the patch's front gives the bits of patch_input then bn_
       grads.push_back(grad_of(*p));
       p->zero_grad();
     }
-    Tensor composed = patch_front_reference(as_tensor(uvv, {1, 2, B * M}), z2, conv1, bn2, conv2);
+    Tensor composed = bn_relu_conv(patch_input(as_tensor(uvv, {1, 2, B * M}), z2, conv1), bn2, conv2, B);
     composed.backward(as_tensor(R, composed.shape()));
     CHECK(fused.values() == composed.values());
     CHECK(grad_of(z1).values() == grad_of(z2).values());
@@ -157,7 +163,8 @@ TEST_CASE("bn_relu_conv: the fused decoder layer equals conv(relu(bn(x))) (train
     const Tensor gw = grad_of(conv.weight), gb = grad_of(conv.bias);
     conv.weight.zero_grad();
     conv.bias.zero_grad();
-    Tensor composed = bn_relu_conv_reference(x2, bn2, conv);
+    KernelsScope plain(Kernels::plain);
+    Tensor composed = conv.forward(relu(bn2.forward(x2)));
     composed.backward(as_tensor(R, composed.shape()));
     check_close(fused, composed, "output", 1e-5, 1e-6);
     check_close(grad_of(x1), grad_of(x2), "input gradient", 1e-4, 1e-6);

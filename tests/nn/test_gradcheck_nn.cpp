@@ -1,14 +1,18 @@
 // test_gradcheck_nn.cpp: one table, one row per check of an op of nn/ (core/op_list.h), each row
 // naming its op — the graph it checks must hold that op — and a test that every op of nn/ has a
-// row. The layers' other tests: test_layers.cpp (BatchNorm, Linear), test_fused.cpp (fused = reference).
+// row. The layers' other tests: test_layers.cpp (BatchNorm, Linear), test_fused.cpp (fused = plain).
 #include <doctest/doctest.h>
 
 #include <functional>
 
 #include "nn/atlasnet.h"
 #include "nn/batchnorm.h"
-#include "nn/bn_relu_conv.h"
+#include "nn/fast/bn_relu_conv.h"
 #include "nn/edge_conv.h"
+#include "nn/fast/batch_norm_fused.h"
+#include "nn/fast/bn_kernels.h"
+#include "nn/fast/edge_conv_fused.h"
+#include "nn/fast/patch_fused.h"
 #include "nn/init.h"
 #include "nn/knn.h"
 #include "nn/layers.h"
@@ -24,8 +28,14 @@ static void batch_norm_row(Op op, bool training) {
   Tensor x = random_input({4, 3, 5}, Domain::Any, rng), w = random_input({3}, Domain::Positive, rng),
          b = random_input({3}, Domain::Any, rng);
   Tensor rm = Tensor::from({3}, {0.1f, -0.2f, 0.3f}), rv = Tensor::from({3}, {0.5f, 1.5f, 2.0f});
-  gradcheck([&](V in) { return batch_norm(in[0], in[1], in[2], rm, rv, training, 0.1f, 1e-5f); }, {x, w, b}, 21,
-            1e-2f, 2e-3, 1e-2, op);
+  if (op == Op::batch_norm)
+    gradcheck([&](V in) { return batch_norm(in[0], in[1], in[2], rm, rv, training, 0.1f, 1e-5f); }, {x, w, b}, 21,
+              1e-2f, 2e-3, 1e-2, op);
+  else  // the fast tier's
+    gradcheck([&](V in) {
+      return batch_norm_fused(in[0], in[1], in[2], BnLayer{3, in[1].data(), in[2].data(), rm.data(), rv.data(), nullptr,
+                                                           0.1f, 1e-5f, training});
+    }, {x, w, b}, 21, 1e-2f, 2e-3, 1e-2, op);
 }
 
 // Linear, Conv1d and Conv2d drawn in one sequence: row `which` checks one of them.
@@ -110,6 +120,8 @@ static const std::vector<NnRow>& nn_rows() {
   static const std::vector<NnRow> table = {
       {Op::batch_norm, "batch_norm train", [](Op op) { batch_norm_row(op, true); }},
       {Op::batch_norm, "batch_norm eval", [](Op op) { batch_norm_row(op, false); }},
+      {Op::batch_norm_fused, "batch_norm_fused train", [](Op op) { batch_norm_row(op, true); }},
+      {Op::batch_norm_fused, "batch_norm_fused eval", [](Op op) { batch_norm_row(op, false); }},
       {Op::linear, "Linear", [](Op op) { pointwise_row(op, 0); }},
       {Op::conv1x1, "Conv1d", [](Op op) { pointwise_row(op, 1); }},
       {Op::conv1x1, "Conv2d", [](Op op) { pointwise_row(op, 2); }},

@@ -1,5 +1,6 @@
-// test_layers.cpp: the BatchNorm op against its reference (batch_norm_reference), Linear against
-// its composition, module names and parameter counts, initialisation, Adam, the NaN scan, StepLR.
+// test_layers.cpp: the fast tier's BatchNorm op (batch_norm_fused) against the plain one
+// (batch_norm), Linear's one-op forward against the plain tier's composition, module names and
+// parameter counts, initialisation, Adam, the NaN scan, StepLR.
 // The layers' gradchecks are rows of test_gradcheck_nn.cpp.
 #include <doctest/doctest.h>
 
@@ -7,8 +8,12 @@
 #include <vector>
 
 #include "core/autograd.h"
+#include "core/kernels.h"
+#include "core/fast/wave_sweep.h"
 #include "nn/adam.h"
 #include "nn/batchnorm.h"
+#include "nn/fast/batch_norm_fused.h"
+#include "nn/fast/bn_kernels.h"
 #include "nn/finite.h"
 #include "nn/init.h"
 #include "nn/layers.h"
@@ -34,7 +39,8 @@ TEST_CASE("Linear: the one-op forward equals its composition, with and without b
     REQUIRE(gw.size() == size_t(Out * In));
     REQUIRE(gb.size() == (with_bias ? size_t(Out) : 0u));
     lin.zero_grad();
-    Tensor composed = lin.forward_composed(x2);
+    KernelsScope plain(Kernels::plain);  // matmul(x, Wᵀ) + b
+    Tensor composed = lin.forward(x2);
     composed.backward(Tensor::from(composed.shape(), R));
     const float *x = x1.data(), *w = lin.weight.data();
     auto close = [](float a, float b, double magnitude) { return std::abs(double(a) - double(b)) <= 1e-5 * magnitude; };
@@ -63,13 +69,18 @@ TEST_CASE("Linear: the one-op forward equals its composition, with and without b
   }
 }
 
-TEST_CASE("batch_norm: the fused kernel equals its composition") {
+TEST_CASE("batch_norm: the fast tier's op equals the plain one, running statistics included") {
   Rng rng(13, 0);
   Tensor x1 = random_input({4, 6, 7, 3}, Domain::Any, rng), x2 = detach(x1).set_requires_grad(true);
   Tensor w1 = random_input({6}, Domain::Positive, rng), w2 = detach(w1).set_requires_grad(true);
   Tensor b1 = random_input({6}, Domain::Any, rng), b2 = detach(b1).set_requires_grad(true);
-  Tensor rm = Tensor::zeros({6}), rv = Tensor::full({6}, 1.0f);
-  Tensor fused = batch_norm(x1, w1, b1, rm, rv, true, 0.1f, 1e-5f), composed = batch_norm_reference(x2, w2, b2, rm, rv, true, 1e-5f);
+  Tensor rm1 = Tensor::zeros({6}), rv1 = Tensor::full({6}, 1.0f), rm2 = Tensor::zeros({6}), rv2 = Tensor::full({6}, 1.0f);
+  const BnLayer layer{6, w1.data(), b1.data(), rm1.data(), rv1.data(), nullptr, 0.1f, 1e-5f, true};
+  Tensor fused = batch_norm_fused(x1, w1, b1, layer), composed = batch_norm(x2, w2, b2, rm2, rv2, true, 0.1f, 1e-5f);
+  for (int64_t c = 0; c < 6; ++c) {
+    CHECK(rm1.data()[c] == doctest::Approx(rm2.data()[c]).epsilon(1e-6));
+    CHECK(rv1.data()[c] == doctest::Approx(rv2.data()[c]).epsilon(1e-6));
+  }
   std::vector<float> R(size_t(fused.numel()));
   for (float& r : R) r = rng.normal();
   fused.backward(Tensor::from(fused.shape(), R));

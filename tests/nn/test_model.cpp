@@ -14,6 +14,7 @@
 #include "nn/autoencoder.h"
 #include "nn/init.h"
 #include "nn/knn.h"
+#include "nn/fast/knn_fast.h"
 #include "tests/fixture.h"
 
 namespace qloss::test {
@@ -61,7 +62,7 @@ static std::vector<int64_t> knn_reference(const std::vector<float>& f, int64_t B
   return out;
 }
 
-TEST_CASE("model: knn equals brute force, ties included, for any N, k and width") {
+TEST_CASE("model: knn (fast and plain) equals brute force, ties included, for any N, k and width") {
   // Small integer coordinates: many exact ties, which must go to the lowest index. N = 300 has
   // fewer blocks than k and takes the one-pass path; the others the bounded selection, with a
   // part-filled last group (700, 2500) or none (1024).
@@ -75,12 +76,13 @@ TEST_CASE("model: knn equals brute force, ties included, for any N, k and width"
     const int64_t B = 2;
     std::vector<float> f(size_t(B * N * D));
     for (float& v : f) v = float(int64_t(rng.below(uint32_t(2 * range + 1))) - range);
-    const Indices idx = knn(Tensor::from({B, N, D}, f), k);
-    CHECK(idx.data == knn_reference(f, B, N, D, k));
+    const Tensor t = Tensor::from({B, N, D}, f);
+    CHECK(knn_fast(t, k).data == knn_reference(f, B, N, D, k));
+    CHECK(knn_plain(t, k).data == knn_reference(f, B, N, D, k));
   }
 }
 
-TEST_CASE("model: knn's bounded selection equals the one-pass oracle on real-valued features") {
+TEST_CASE("model: knn's bounded selection equals the one-pass insertion and the plain k-NN on real-valued features") {
   // Rounded distances, including slightly negative self-distances and −0: both selections see
   // the same floats and must pick the same indices in the same order.
   Rng rng(11, 0);
@@ -91,7 +93,9 @@ TEST_CASE("model: knn's bounded selection equals the one-pass oracle on real-val
     for (int64_t i = 0; i < 50; ++i)  // some duplicated points: exact ties at distance 0
       std::copy_n(f.data() + i * int64_t(D), int64_t(D), f.data() + (int64_t(N) - 1 - i) * int64_t(D));
     const Tensor t = Tensor::from({2, int64_t(N), int64_t(D)}, f);
-    CHECK(knn(t, 20).data == knn(t, 20, KnnSelect::kOnePass).data);
+    const Indices bounded = knn_fast(t, 20);
+    CHECK(bounded.data == knn_fast(t, 20, KnnSelect::kOnePass).data);
+    CHECK(bounded.data == knn_plain(t, 20).data);  // the plain tier's graph: the same distances, the same picks
   }
 }
 

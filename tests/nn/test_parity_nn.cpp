@@ -4,6 +4,7 @@
 // order); running statistics rtol 1e-6; Adam parameters rtol 1e-6 / atol 1e-7 after three steps.
 #include <doctest/doctest.h>
 
+#include "core/kernels.h"
 #include "nn/adam.h"
 #include "nn/batchnorm.h"
 #include "nn/layers.h"
@@ -12,9 +13,10 @@
 namespace qloss::test {
 
 // Copies the fixture's parameters and float buffers into the module, runs forward on the fixture
-// input, backward with its R, and compares output, every gradient and the buffers afterwards.
+// input, backward with its R, and compares output, every gradient and the buffers afterwards — in
+// each tier (core/kernels.h): the plain layers and the fast tier's one-op versions.
 template <class M>
-static void check_layer(const Fixture& fx, const std::string& prefix, M& layer) {
+static void check_layer_in(const Fixture& fx, const std::string& prefix, M& layer) {
   for (auto& [name, p] : layer.named_parameters()) p.values() = fx.tensor(prefix + "." + name).values();
   for (auto& [name, b] : layer.named_buffers()) b.values() = fx.tensor(prefix + ".before_" + name).values();
   Tensor x = fx.tensor(prefix + ".x", true);
@@ -26,6 +28,16 @@ static void check_layer(const Fixture& fx, const std::string& prefix, M& layer) 
     check_grad_close(p, fx.tensor(prefix + ".grad_" + name), prefix + " grad " + name, 1e-5, 1e-5);
   for (auto& [name, b] : layer.named_buffers())
     check_close(b, fx.tensor(prefix + ".after_" + name), prefix + " " + name, 1e-6, 1e-7);
+}
+
+template <class M>
+static void check_layer(const Fixture& fx, const std::string& prefix, M& layer) {
+  for (const Kernels tier : {Kernels::plain, Kernels::fast}) {
+    CAPTURE(kernels_name(tier));
+    KernelsScope scope(tier);
+    layer.zero_grad();
+    check_layer_in(fx, prefix, layer);
+  }
 }
 
 TEST_CASE("parity: Linear") {

@@ -16,6 +16,8 @@ endif()
 
 qloss_add_test(test_train LIBS qloss_tools SOURCES test_train.cpp)
 qloss_add_test(test_train_options LIBS qloss_tools SOURCES test_train_options.cpp)
+# The plain and the fast tier compute one model (core/kernels.h).
+qloss_add_test(test_tiers LIBS qloss_tools SOURCES test_tiers.cpp)
 qloss_add_test(test_render LIBS qloss_tools SOURCES test_render.cpp)
 qloss_add_test(test_evaluate LIBS qloss_tools SOURCES test_evaluate.cpp)
 

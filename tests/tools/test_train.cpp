@@ -12,6 +12,7 @@
 #include "tests/tools/tiny_dataset.h"
 #include "nn/init.h"
 #include "tools/bench_step.h"
+#include "tools/train/overlap.h"
 #include "tools/train/trainer.h"
 
 namespace qloss::test {
@@ -161,8 +162,9 @@ TEST_CASE("train: --normals uniform and --l1-reduction mean change the normal an
 }
 
 TEST_CASE("train_step: Adam inside backward and after it give the same losses and bytes") {
-  // Three steps of the lite model on two batches of a generated part, once per update form
-  // (tools/train/train_step.h): every loss, parameter and optimiser moment must agree bit for bit.
+  // Three steps of the lite model (fast tier) on two batches of a generated part, once with the
+  // fast tier's step (Adam inside the wave sweep, tools/train/overlap.h) and once with the textbook
+  // step: every loss, parameter and optimiser moment must agree bit for bit.
   const BenchInput in = bench_input("", 2, 128, 5);
   std::vector<float> state[2];
   std::vector<double> losses[2];
@@ -174,11 +176,11 @@ TEST_CASE("train_step: Adam inside backward and after it give the same losses an
     init_parameters(model, InitScheme::Paper, init);
     model.train();
     Adam opt(model.named_parameters(), AdamOptions{1e-3, 0.9, 0.999, 1e-8, 0.0});
-    const Update update = form == 0 ? Update::InBackward : Update::AfterBackward;
     for (int step = 0; step < 3; ++step) {
       Rng uv = Rng(0, 4).split(uint64_t(step));
-      const LossValues v = train_step(model, opt, in.batches[size_t(step % 2)], uv, LossWeights{1.0, 1.0},
-                                      Reduction::PaperSum, "step", InjectNan::None, std::nullopt, update);
+      const StepLoss loss{.weights = LossWeights{1.0, 1.0}};
+      const LossValues v = form == 0 ? overlapped_step(model, opt, in.batches[size_t(step % 2)], uv, loss)
+                                     : textbook_step(model, opt, in.batches[size_t(step % 2)], uv, loss);
       losses[form].push_back(v.total.item());
     }
     for (const Adam::Slot& s : opt.slots()) {

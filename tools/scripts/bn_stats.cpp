@@ -72,7 +72,7 @@ static double split_loss(AutoEncoder& m, const Split& s, const TrainConfig& c) {
     for (size_t j = i; j < std::min(s.shapes.size(), i + size_t(c.batch)); ++j)
       items.push_back({&s.shapes[j].V, &s.shapes[j].F, &s.topology[j]});
     const LossTargets t = make_targets(items);
-    sum += double(checked_loss(m.forward(t.points, nullptr), t, c.weights, c.reduction, "bn_stats").terms[0].second) *
+    sum += double(checked_loss(m.forward(t.points, nullptr), t, StepLoss{c.weights, c.reduction, std::nullopt, "bn_stats", {}}).terms[0].second) *
            double(items.size());
   }
   return sum / double(s.shapes.size());

@@ -7,6 +7,7 @@ add_library(qloss_train STATIC
   batch.cpp
   train_config.cpp
   train_step.cpp
+  overlap.cpp
   trainer.cpp
   trained_model.cpp
   evaluate.cpp

@@ -37,6 +37,7 @@ std::string config_to_json(const TrainConfig& c) {
   j.set("normals", Json::string(c.normals == NormalWeighting::Uniform ? "uniform" : "area"));
   j.set("init", Json::string(c.init));
   if (c.bn_stats != "ema") j.set("bn_stats", Json::string(c.bn_stats));  // absent: ema
+  if (c.kernels != Kernels::fast) j.set("kernels", Json::string(kernels_name(c.kernels)));  // absent: fast
   j.set("epochs", Json::integer(c.epochs));
   j.set("batch", Json::integer(c.batch));
   j.set("lr", Json::number(c.lr));
@@ -113,6 +114,7 @@ TrainConfig config_from_json(const std::string& text, const std::string& path) {
       c.normals = choice(j, "normals", {"area", "uniform"}) == "uniform" ? NormalWeighting::Uniform : NormalWeighting::Area;
     c.init = choice(j, "init", {"paper", "pytorch"});
     if (j.find("bn_stats")) c.bn_stats = choice(j, "bn_stats", {"ema", "recompute"});
+    if (j.find("kernels")) parse_kernels(choice(j, "kernels", {"plain", "fast"}), c.kernels);
     c.epochs = integer_in(j, "epochs", 0, 1000000);
     c.batch = integer_in(j, "batch", 2, 100000);
     c.lr = real_in(j, "lr", 1e-12, 10.0);

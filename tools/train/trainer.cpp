@@ -123,7 +123,7 @@ static LossSums evaluate(AutoEncoder& model, const Data& d, const TrainConfig& c
       items.push_back({&d.test[j].V, &d.test[j].F, &d.test_topology[j]});
     const LossTargets t = make_targets(items, c.normals);
     const LossValues v =
-        checked_loss(model.forward(t.points, nullptr), t, c.weights, c.reduction, "test evaluation", c.l1_reduction);
+        checked_loss(model.forward(t.points, nullptr), t, StepLoss{c.weights, c.reduction, c.l1_reduction, "test evaluation", {}});
     sums.add(v, v.total.item(), int64_t(items.size()));
   }
   model.train();
@@ -230,7 +230,7 @@ std::vector<std::pair<std::string, double>> initial_loss_terms(const TrainConfig
     }
     const LossTargets t = make_targets(items);
     Rng uv = Rng(uint64_t(c.seed), 4).split(uint64_t(first / size_t(c.batch)));
-    last = checked_loss(model.forward(t.points, &uv), t, c.weights, c.reduction, "calibration");
+    last = checked_loss(model.forward(t.points, &uv), t, StepLoss{c.weights, c.reduction, std::nullopt, "calibration", {}});
     sums.add(last, last.total.item(), int64_t(items.size()));
   }
   std::vector<std::pair<std::string, double>> out;
@@ -268,6 +268,9 @@ static bool any_rank_stops(bool stop) {
 
 int run_training(const TrainConfig& c, bool resume) {
   set_num_threads(int(c.threads));
+  QLOSS_CHECK(c.kernels == Kernels::fast || batch_comm().size() == 1,
+              "the plain kernels run in one process: qloss-mpi trains with --kernels fast");
+  set_kernels(c.kernels);
   const fs::path run(c.out);
   const Data d = load_data(c);
   const int rank = batch_comm().rank(), ranks = batch_comm().size();
@@ -340,9 +343,8 @@ int run_training(const TrainConfig& c, bool resume) {
       const LossTargets t = make_targets(items, c.normals);
       Rng uv = Rng(uint64_t(c.seed), 4).split(uint64_t(global_step));
       const std::string where = "epoch " + std::to_string(epoch + 1) + ", batch " + std::to_string(position + 1);
-      const bool inject = c.inject_nan_step == global_step + 1;
-      last = train_step(model, opt, t, uv, c.weights, c.reduction, where, inject ? c.inject_nan : InjectNan::None,
-                        c.l1_reduction, Update::InBackward, shard);
+      if (c.inject_nan_step == global_step + 1) inject_nan_next_step(c.inject_nan);  // testing
+      last = train_step(model, opt, t, uv, StepLoss{c.weights, c.reduction, c.l1_reduction, where, shard});
       ++steps_here;
       const bool stop = any_rank_stops(g_interrupted || (c.stop_after_steps > 0 && steps_here >= c.stop_after_steps));
       const float total = last.total.item();

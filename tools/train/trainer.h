@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "geometry/normals.h"
+#include "core/kernels.h"
 #include "losses/combined.h"
 #include "nn/autoencoder.h"
 #include "tools/train/train_step.h"
@@ -45,6 +46,9 @@ struct TrainConfig {
   // weights over up to 64 train shapes (evenly spread over the train split). Training itself uses batch
   // statistics either way, so the weights are the same; only eval-mode outputs differ.
   std::string bn_stats = "ema";
+  // The tier that computes the model (core/kernels.h): fast (default) or plain. The two train the
+  // same model to rounding, not to the bit, so a run keeps its tier (config.json, "kernels").
+  Kernels kernels = Kernels::fast;
   int64_t epochs = 100, batch = 16, lr_step = 100, seed = 1, threads = 1;
   double lr = 1e-3, lr_decay = 0.8, weight_decay = 0.0;
   bool augment = false;

@@ -1,6 +1,8 @@
-// bn_relu_conv.cpp: the fused hidden layer of the decoder — forward, backward and the reference
-// composed from the modules, side by side (see bn_relu_conv.h).
-#include "nn/bn_relu_conv.h"
+// fast/bn_relu_conv.cpp: the fast tier's fused hidden layer of the decoder — forward and backward
+// side by side (the math: bn_relu_conv.h). Plain counterpart: conv(relu(bn(x))) in nn/atlasnet.cpp.
+#include "nn/fast/bn_relu_conv.h"
+
+#include "nn/fast/layers_fused.h"
 
 #include <array>
 
@@ -8,7 +10,7 @@
 #include "core/buffer.h"
 #include "core/gemm.h"
 #include "core/ops.h"
-#include "nn/bn_kernels.h"
+#include "nn/fast/bn_kernels.h"
 
 namespace qloss {
 
@@ -150,8 +152,5 @@ Tensor bn_relu_conv(const Tensor& x, BatchNorm& bn, const Conv1d& conv, int64_t 
   return y;
 }
 
-Tensor bn_relu_conv_reference(const Tensor& x, BatchNorm& bn, const Conv1d& conv) {
-  return conv.forward(relu(bn.forward(x)));
-}
 
 }  // namespace qloss
