@@ -14,6 +14,7 @@
 
 #include "core/kernels.h"
 #include "core/parallel.h"
+#include "core/profile.h"
 #include "core/tree_sum.h"
 
 namespace qloss {
@@ -45,6 +46,7 @@ static void product_row(const Gemm& g, const float* a, const float* b, int64_t i
 
 void gemm_plain(const Gemm& g, const float* A, const float* B, float* C) {
   if (g.M <= 0 || g.N <= 0) return;
+  const ProductTimer timer;  // `qloss bench`'s thread-seconds in products (core/profile.h)
   const int64_t lc = g.ldc ? g.ldc : g.N;
   if (g.sum_batches && g.batches > 1 && g.K > 0) {  // every batch from zero, then the tree
     parallel_for(g.M, 1, [&](int64_t i0, int64_t i1) {

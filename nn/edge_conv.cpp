@@ -6,6 +6,7 @@
 
 #include "core/kernels.h"
 #include "core/ops.h"
+#include "core/profile.h"
 #include "nn/fast/edge_conv_fused.h"
 
 namespace qloss {
@@ -39,7 +40,10 @@ Tensor encoder_head_plain(const Tensor& x, const Conv2d& conv, BatchNorm& bn, fl
 }
 
 Tensor EdgeConv::forward(const Tensor& feat, const Indices& neighbours) {
-  if (plain_kernels()) return edge_conv_plain(feat, neighbours, conv, bn, slope);
+  if (plain_kernels()) {
+    StageTimer timer("edge features");  // `qloss bench`'s stage (core/profile.h)
+    return edge_conv_plain(feat, neighbours, conv, bn, slope);
+  }
   return edge_conv(feat, neighbours, conv, bn, slope);
 }
 

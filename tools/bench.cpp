@@ -367,7 +367,8 @@ static int step_mode(const StepOptions& o) {
   std::vector<StepTiming> sorted = steps;
   std::sort(sorted.begin(), sorted.end(), [](auto& a, auto& b) { return a.seconds < b.seconds; });
   const StepTiming& mid = sorted[(sorted.size() - 1) / 2];
-  const StepFlops flops = step_flops(o.model, o.B, o.N);
+  StepFlops flops = step_flops(o.model, o.B, o.N);
+  if (plain_kernels()) flops.executed = flops.naive;  // the plain tier runs the composed model
   const double sgemm = sgemm_gflops(2048, 3);
 
   std::printf("\nstep time   median %.3f s   min %.3f s   max %.3f s   (%lld steps)\n\n", med, sorted.front().seconds,

@@ -18,8 +18,8 @@ namespace fs = std::filesystem;
 
 static const char* kTrainUsage =
     "usage: qloss train --data DIR[,DIR...] [--preset lite|paper] [--loss chamfer=1,quadric=1,...] [--epochs E] [--batch B]\n"
-    "                   [--lr LR] [--lr-step S] [--lr-decay G] [--augment] [--seed S] [--threads T] [--kernels K]\n"
-    "                   [--out RUN_DIR]\n"
+    "                   [--lr LR] [--lr-step S] [--lr-decay G] [--augment] [--seed S] [--threads T]\n"
+    "                   [--kernels plain|fast] [--out RUN_DIR]\n"
     "       qloss train --resume RUN_DIR [--epochs E] [--threads T]";
 
 static const char* kTrainHelp =
@@ -56,7 +56,8 @@ static const char* kTrainHelp =
     "  --seed S            every random draw follows from it (default 1)\n"
     "  --threads T         OpenMP threads (default: all cores); results do not depend on it\n"
     "  --kernels K         plain: the model as the papers write it, from core's primitive ops — what\n"
-    "                      docs/READING.md follows; about 6x slower (qloss bench --kernels plain);\n"
+    "                      docs/READING.md follows; 30 (lite) to 60 (paper) times slower a step\n"
+    "                      (qloss bench --kernels plain, 2 threads, docs/performance.md);\n"
     "                      fast (default): the fused kernels of nn/fast/, the same model to rounding.\n"
     "                      Each tier is deterministic; a run keeps its tier (config.json)\n"
     "  --out RUN_DIR       where to write (default runs/train); must not hold a run already\n"

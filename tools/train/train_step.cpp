@@ -46,11 +46,19 @@ LossValues textbook_step(AutoEncoder& model, Adam& opt, const LossTargets& batch
   const InjectNan fault = take_injected_nan();
   Tensor Y = model.forward(batch.points, &uv);  // forward
   if (fault == InjectNan::Loss) Y.data()[0] = NAN;
-  const LossValues v = checked_loss(Y, batch, loss);  // loss
-  opt.zero_grad();
-  Tensor(v.total).backward();  // backward: every gradient, kept
-  opt.begin_step();            // update: Adam over every parameter
+  LossValues v;
+  {
+    StageTimer timer("loss");  // the stages of `qloss bench` (core/profile.h)
+    v = checked_loss(Y, batch, loss);
+  }
+  {
+    StageTimer timer("backward");
+    opt.zero_grad();
+    Tensor(v.total).backward();  // every gradient, kept
+  }
+  opt.begin_step();  // update: Adam over every parameter
   for (size_t slot = 0; slot < opt.slots().size(); ++slot) update_slot(model, opt, slot, loss.where, fault);
+  StageTimer timer("optimiser");
   check_finite_buffers(model, loss.where);
   return v;
 }
