@@ -1,6 +1,7 @@
-// test_gemm.cpp: the fast kernel (gemm_fast) against the plain loops (gemm_plain, core/gemm.h), bit for bit, over odd shapes, both transposes,
-// leading dimensions, batches (strided, shared, summed), accumulate on and off, at 1 and 2 threads
-// — and the two thread counts give the same bits.
+// test_gemm.cpp: the fast kernel (gemm_fast) against the plain loops (gemm_plain, core/gemm.h),
+// bit for bit, over odd shapes, both transposes, leading dimensions, batches (strided, shared,
+// summed), accumulate on and off, at 1 and 2 threads — and the two thread counts give the same
+// bits.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -81,7 +82,7 @@ static std::vector<Gemm> cases() {
   return out;
 }
 
-TEST_CASE("gemm: Gemm::run equals the naive reference, at 1 and 2 threads bit for bit") {
+TEST_CASE("gemm: the fast kernel gives the plain loops' bits, at 1 and 2 threads") {
   const int before = num_threads();
   uint64_t seed = 1;
   for (const Gemm& g : cases()) {
