@@ -29,7 +29,7 @@ target_compile_options(qloss_openmp INTERFACE ${QLOSS_OPENMP_FLAGS})
 target_link_options(qloss_openmp INTERFACE ${QLOSS_OPENMP_FLAGS})
 
 # Eigen's own threading is off: all parallelism is our OpenMP loops with fixed-size chunks. (The
-# model's products are core/gemm.h's own (core/gemm.cpp, core/fast/gemm_kernel.cpp); Eigen's are the tools' and geometry's.)
+# model's products are core/gemm.h's own (core/matmul.cpp, core/fast/gemm_kernel.cpp); Eigen's are the tools' and geometry's.)
 # EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=0: every Eigen product goes through its blocked kernel, never its
 # coefficient-based path for tiny sizes (K + M + N < 20), which vectorises from the destination's
 # first aligned element: there a value's rounding followed its address, so one shape's product

@@ -15,7 +15,6 @@ add_library(qloss_core STATIC
   autograd.cpp
   fast/wave_sweep.cpp
   elementwise.cpp
-  gemm.cpp
   fast/gemm_kernel.cpp
   matmul.cpp
   reduce.cpp

@@ -12,7 +12,7 @@
 // tile: a product over some rows or columns gives the same bits as those rows or columns of the
 // whole product, at any thread count.
 // Gemm::run computes it with the tier's kernel (core/kernels.h): gemm_plain, the chains as plain
-// loops (gemm.cpp), or gemm_fast, our tiled, packed, register-blocked kernel
+// loops (core/matmul.cpp), or gemm_fast, our tiled, packed, register-blocked kernel
 // (core/fast/gemm_kernel.cpp). The two give the same bits (tests/core/test_gemm.cpp).
 #pragma once
 #include <cstdint>
@@ -30,7 +30,7 @@ struct Gemm {
   void run(const float* A, const float* B, float* C) const;
 };
 
-// The product as loops over rows of C, each element's fma chain in order (gemm.cpp).
+// The product as loops over rows of C, each element's fma chain in order (core/matmul.cpp).
 void gemm_plain(const Gemm& g, const float* A, const float* B, float* C);
 // The same bits by tiles, packed panels and a register-blocked micro-kernel (core/fast/gemm_kernel.cpp).
 void gemm_fast(const Gemm& g, const float* A, const float* B, float* C);

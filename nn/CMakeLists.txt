@@ -4,7 +4,6 @@ add_library(qloss_nn STATIC
   module.cpp
   layers.cpp
   batchnorm.cpp
-  init.cpp
   adam.cpp
   finite.cpp
   checkpoint.cpp

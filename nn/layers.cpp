@@ -1,4 +1,5 @@
-// layers.cpp: Linear (one op, linear) and pointwise convolutions (one op, conv1x1).
+// layers.cpp: Linear and pointwise convolutions (matmul + add; the fast tier: one op each,
+// nn/fast/layers_fused.h), and the initialisation of a whole model (init_parameters).
 //
 // Default initialisation is PyTorch's: kaiming_uniform_(a = sqrt(5)) for the weight, which is
 // U(-1/sqrt(fan_in), 1/sqrt(fan_in)), and the same bound for the bias. The numbers come from our
@@ -15,6 +16,7 @@
 #include "core/ops.h"
 #include "core/parallel.h"
 #include "core/tree_sum.h"
+#include "nn/batchnorm.h"
 #include "nn/fast/layers_fused.h"
 
 namespace qloss {
@@ -75,6 +77,19 @@ Tensor PointwiseConv::forward(const Tensor& x) const {
     if (bias.defined()) y = add(y, reshape(bias, {out_channels, 1}));
   }
   return spatial_rank == 1 ? y : reshape(y, {s[0], out_channels, s[2], s[3]});
+}
+
+void init_parameters(Module& model, InitScheme scheme, Rng& rng) {
+  for (auto& [name, m] : model.named_modules()) {
+    m->reset_parameters(rng);
+    if (scheme != InitScheme::Paper) continue;
+    if (auto* conv = dynamic_cast<PointwiseConv*>(m)) {
+      normal_fill(conv->weight, 0.0f, 0.02f, rng);
+    } else if (auto* bn = dynamic_cast<BatchNorm*>(m)) {
+      normal_fill(bn->weight, 1.0f, 0.02f, rng);
+      std::fill(bn->bias.values().begin(), bn->bias.values().end(), 0.0f);
+    }
+  }
 }
 
 }  // namespace qloss

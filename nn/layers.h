@@ -47,6 +47,17 @@ class Conv2d : public PointwiseConv {
       : PointwiseConv(in_channels, out_channels, bias, 2) {}
 };
 
+// Initialising a whole model, with PyTorch's defaults or the paper code's scheme.
+//   Default: every module's reset_parameters() — Linear and convolutions kaiming-uniform
+//            U(±1/sqrt(fan_in)) for weight and bias; BatchNorm weight 1, bias 0.
+//   Paper:   as the quadric-loss code's weights_init: convolution weights N(0, 0.02); BatchNorm
+//            weight N(1, 0.02), bias 0; convolution biases and Linear layers keep the defaults.
+// Modules are visited in pre-order (state_dict order) drawing from one Rng, so a seed fixes the
+// whole model.
+enum class InitScheme { PyTorch, Paper };
+
+void init_parameters(Module& model, InitScheme scheme, Rng& rng);
+
 // Fill t with U(-bound, bound) from rng, in element order.
 void uniform_fill(Tensor& t, float bound, Rng& rng);
 // Fill t with N(mean, std) from rng, in element order.

@@ -30,7 +30,7 @@
 #include "core/rng.h"
 #include "losses/chamfer.h"
 #include "core/batch_comm.h"
-#include "nn/init.h"
+#include "nn/layers.h"
 #include "tools/bench_step.h"
 #include "tools/cli.h"
 #include "tools/commands.h"

@@ -3,7 +3,7 @@
 //
 //   C (+)= op(A) op(B),   c_ij ← fma(a_ik, b_kj, c_ij) for k = 0 .. K − 1 in order
 //
-// Its plain counterpart is gemm_plain (core/gemm.cpp: the same chains as loops); the two give the
+// Its plain counterpart is gemm_plain (core/matmul.cpp: the same chains as loops); the two give the
 // same bits, and tests/core/test_gemm.cpp holds them to it.
 //
 // gemm_fast cuts C into equal tiles of at most 128 x 256, fixed by the shape, one thread per tile.

@@ -174,7 +174,7 @@ TEST_CASE("gemm: summed batches add in the tree, so a shard's sums combine to th
 
 TEST_CASE("gemm: a batch sum over few tiles, run as one job per tile and batch, gives the tile path's bits") {
   // 600 x 1040 is 5 x 5 = 25 tiles: each tile sums its batches itself. A block of 130 x 300 of it
-  // as its own product is 2 x 2 tiles, under gemm.cpp's kSpreadTiles: one job per (tile, batch),
+  // as its own product is 2 x 2 tiles, under core/fast/gemm_kernel.cpp's kSpreadTiles: one job per (tile, batch),
   // then the tree in a second pass. Both must give the same bits, accumulating or not.
   const int64_t M = 600, N = 1040, K = 40, B = 5;
   const int before = num_threads();

@@ -9,7 +9,6 @@
 #include "nn/adam.h"
 #include "nn/batchnorm.h"
 #include "nn/checkpoint.h"
-#include "nn/init.h"
 #include "nn/layers.h"
 #include "tests/test_util.h"
 

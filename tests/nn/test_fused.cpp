@@ -11,7 +11,7 @@
 #include "nn/fast/edge_conv_fused.h"
 #include "nn/fast/patch_fused.h"
 #include "core/kernels.h"
-#include "nn/init.h"
+#include "nn/layers.h"
 #include "nn/knn.h"
 #include "tests/core/gradcheck.h"
 #include "tests/fixture.h"

@@ -13,9 +13,8 @@
 #include "nn/fast/bn_kernels.h"
 #include "nn/fast/edge_conv_fused.h"
 #include "nn/fast/patch_fused.h"
-#include "nn/init.h"
-#include "nn/knn.h"
 #include "nn/layers.h"
+#include "nn/knn.h"
 #include "tests/core/gradcheck.h"
 #include "tests/nn/layer_fixture.h"
 

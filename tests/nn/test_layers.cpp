@@ -15,7 +15,6 @@
 #include "nn/fast/batch_norm_fused.h"
 #include "nn/fast/bn_kernels.h"
 #include "nn/finite.h"
-#include "nn/init.h"
 #include "nn/layers.h"
 #include "tests/core/gradcheck.h"
 

@@ -12,7 +12,7 @@
 #include "core/rng.h"
 #include "core/autograd.h"
 #include "nn/autoencoder.h"
-#include "nn/init.h"
+#include "nn/layers.h"
 #include "nn/knn.h"
 #include "nn/fast/knn_fast.h"
 #include "tests/fixture.h"

@@ -37,7 +37,7 @@
 
 #include "core/autograd.h"
 #include "core/kernels.h"
-#include "nn/init.h"
+#include "nn/layers.h"
 #include "nn/knn.h"
 #include "tools/bench_step.h"
 #include "tools/train/train_step.h"

@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "tests/tools/tiny_dataset.h"
-#include "nn/init.h"
+#include "nn/layers.h"
 #include "tools/bench_step.h"
 #include "tools/train/overlap.h"
 #include "tools/train/trainer.h"

@@ -17,7 +17,7 @@
 #include "nn/adam.h"
 #include "core/batch_comm.h"
 #include "nn/checkpoint.h"
-#include "nn/init.h"
+#include "nn/layers.h"
 #include "nn/update_bn.h"
 #include "tools/train/augment.h"
 #include "tools/train/batch.h"
