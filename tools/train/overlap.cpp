@@ -122,13 +122,7 @@ class CompletedSlots {
 LossValues overlapped_step(AutoEncoder& model, Adam& opt, const LossTargets& batch, Rng& uv, const StepLoss& loss) {
   const bool sharded = loss.shard.global > 0 && batch_comm().size() > 1;
   const InjectNan fault = take_injected_nan();
-  Tensor Y = model.forward(batch.points, &uv, loss.shard);  // forward
-  if (fault == InjectNan::Loss) Y.data()[0] = NAN;
-  LossValues v;
-  {
-    StageTimer timer("loss");
-    v = checked_loss(Y, batch, loss);  // the whole batch's, on every rank
-  }
+  const LossValues v = forward_loss(model, batch, uv, loss, fault);  // the whole batch's, on every rank
   {
     StageTimer timer("backward");  // and Adam inside it
     opt.zero_grad();

@@ -41,16 +41,17 @@ void update_slot(AutoEncoder& model, Adam& opt, size_t slot, const std::string& 
   s.param.zero_grad();
 }
 
+LossValues forward_loss(AutoEncoder& model, const LossTargets& batch, Rng& uv, const StepLoss& loss, InjectNan fault) {
+  Tensor Y = model.forward(batch.points, &uv, loss.shard);
+  if (fault == InjectNan::Loss) Y.data()[0] = NAN;
+  StageTimer timer("loss");  // the stages of `qloss bench` (core/profile.h)
+  return checked_loss(Y, batch, loss);
+}
+
 LossValues textbook_step(AutoEncoder& model, Adam& opt, const LossTargets& batch, Rng& uv, const StepLoss& loss) {
   QLOSS_CHECK(batch_comm().size() == 1, "the textbook step runs in one process");
   const InjectNan fault = take_injected_nan();
-  Tensor Y = model.forward(batch.points, &uv);  // forward
-  if (fault == InjectNan::Loss) Y.data()[0] = NAN;
-  LossValues v;
-  {
-    StageTimer timer("loss");  // the stages of `qloss bench` (core/profile.h)
-    v = checked_loss(Y, batch, loss);
-  }
+  const LossValues v = forward_loss(model, batch, uv, loss, fault);  // forward, loss
   {
     StageTimer timer("backward");
     opt.zero_grad();

@@ -46,6 +46,10 @@ enum class InjectNan { None, Loss, Grad, Param };
 void inject_nan_next_step(InjectNan what);
 InjectNan take_injected_nan();  // the planted fault, once (the steps call it)
 
+// The forward pass and its checked loss, shared by both step kinds (timed as the "loss" stage);
+// `fault` Loss plants its NaN in the reconstruction first.
+LossValues forward_loss(AutoEncoder& model, const LossTargets& batch, Rng& uv, const StepLoss& loss, InjectNan fault);
+
 // Adam's update of one parameter (slot) with its finiteness checks, then its gradient dropped: the
 // one update both step kinds run. `fault` is the step's --inject-nan.
 void update_slot(AutoEncoder& model, Adam& opt, size_t slot, const std::string& where, InjectNan fault);
