@@ -25,8 +25,8 @@ static const char* kEvalUsage = "usage: qloss eval RUN_DIR|CHECKPOINT [--data DI
 
 static const char* kEvalHelp =
     "Evaluate a trained model with the paper's metrics.\n\n%s\n\n"
-    "  RUN_DIR|CHECKPOINT  a run folder of qloss train (uses best.safetensors, else last) or a checkpoint\n"
-    "                      file inside one (its config.json gives the model)\n"
+    "  RUN_DIR|CHECKPOINT  a run folder of qloss train (its last.safetensors, the final model) or a\n"
+    "                      checkpoint file inside one (its config.json gives the model)\n"
     "  --data DIR          the dataset (default: the one the run was trained on)\n"
     "  --split S           test (default) or train\n"
     "  --out DIR           where eval.csv and eval.md go (default RUN_DIR/eval_<split>)\n"

@@ -139,7 +139,7 @@ TEST_CASE("embed: labels come from recipes or folders, the file and its CSV roun
   e.latent.resize(3, 2);
   e.latent << 0.1f, 0.0f, 1.0f / 3.0f, 2.5f, 0.0f, 7.0f;
   e.label_kind = "part kind";
-  e.checkpoint = "run/best.safetensors";
+  e.checkpoint = "run/last.safetensors";
   e.data = "data";
   const std::string dir = temp_dir("embed_file"), path = dir + "/emb.safetensors";
   save_embedding(path, e);

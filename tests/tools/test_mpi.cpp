@@ -56,7 +56,6 @@ TEST_CASE("mpi: 1, 2 and 4 ranks are byte-identical to one process at the same g
   auto same_as_one = [&](const std::string& run) {
     CHECK(bytes_of(run + "/metrics.csv") == bytes_of(base + "/one/metrics.csv"));
     CHECK(bytes_of(run + "/last.safetensors") == bytes_of(base + "/one/last.safetensors"));
-    CHECK(bytes_of(run + "/best.safetensors") == bytes_of(base + "/one/best.safetensors"));
   };
   for (int ranks : {1, 2, 4}) {
     CAPTURE(ranks);

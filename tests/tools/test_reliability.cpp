@@ -58,7 +58,7 @@ static void check_resumes_to_whole(const StoppedRun& s, const std::string& last_
   CHECK_NOTHROW(load_safetensors(s.cut + "/last.safetensors"));
   const Ran again = run_qloss("train --threads 1 --resume " + s.cut);
   REQUIRE_MESSAGE(again.code == 0, again.output);
-  for (const char* file : {"metrics.csv", "last.safetensors", "best.safetensors"}) {
+  for (const char* file : {"metrics.csv", "last.safetensors"}) {
     CAPTURE(file);
     CHECK(bytes_of(s.cut + "/" + file) == bytes_of(s.whole + "/" + file));
   }

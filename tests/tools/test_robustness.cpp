@@ -31,13 +31,10 @@ namespace qloss::test {
 
 namespace fs = std::filesystem;
 
-// Whichever checkpoints exist in the run folder load: complete, checksum intact.
+// The run folder's checkpoint, when there is one, loads: complete, checksum intact.
 static void check_checkpoints_whole(const std::string& run, const std::string& when) {
-  for (const char* name : {"last.safetensors", "best.safetensors"}) {
-    const std::string path = run + "/" + name;
-    if (!fs::exists(path)) continue;
-    CHECK_NOTHROW_MESSAGE(load_safetensors(path), when, ": ", path);
-  }
+  const std::string path = run + "/last.safetensors";
+  if (fs::exists(path)) CHECK_NOTHROW_MESSAGE(load_safetensors(path), when, ": ", path);
 }
 
 TEST_CASE("crash: qloss train killed at any point, even mid-checkpoint, resumes bit-identical") {
@@ -46,8 +43,8 @@ TEST_CASE("crash: qloss train killed at any point, even mid-checkpoint, resumes 
   REQUIRE(run_qloss(train_flags(data, whole)).code == 0);
 
   // Atomic writes of a fresh run: 1 config.json, 2 the first last.safetensors, 3 metrics.csv,
-  // 4 timing.csv, then per epoch metrics.csv, timing.csv, best.safetensors (when better),
-  // last.safetensors. A resumed run starts with metrics.csv and timing.csv.
+  // 4 timing.csv, then per epoch metrics.csv, timing.csv, last.safetensors. A resumed run starts
+  // with metrics.csv and timing.csv.
   struct Kill {
     const char* crash;  // QLOSS_TEST_CRASH
     const char* what;
@@ -55,11 +52,11 @@ TEST_CASE("crash: qloss train killed at any point, even mid-checkpoint, resumes 
   const Kill kills[] = {
       {"2:100", "fresh, 100 bytes into the first checkpoint"},
       {"3:0", "restarted (no checkpoint yet), before metrics.csv"},
-      {"5:300", "resumed, 300 bytes into epoch 1's best.safetensors"},
-      {"6:rename", "resumed, epoch 1's last.safetensors complete but not renamed"},
+      {"5:300", "resumed, 300 bytes into epoch 1's last.safetensors"},
+      {"5:rename", "resumed, epoch 1's last.safetensors complete but not renamed"},
       {"4:10", "resumed, epoch 1's metrics.csv renamed, timing.csv cut"},
       {"", "resumed, stopped as by Ctrl-C in epoch 2 (--stop-after-steps 7)"},
-      {"5:rename", "resumed, epoch 2's first checkpoint complete but not renamed"},
+      {"5:rename", "resumed, epoch 2's last.safetensors complete but not renamed"},
   };
   bool first = true;
   for (const Kill& k : kills) {
@@ -74,7 +71,6 @@ TEST_CASE("crash: qloss train killed at any point, even mid-checkpoint, resumes 
   REQUIRE_MESSAGE(done.code == 0, done.output);
   CHECK(bytes_of(cut + "/metrics.csv") == bytes_of(whole + "/metrics.csv"));
   CHECK(bytes_of(cut + "/last.safetensors") == bytes_of(whole + "/last.safetensors"));
-  CHECK(bytes_of(cut + "/best.safetensors") == bytes_of(whole + "/best.safetensors"));
 }
 
 TEST_CASE("crash: qloss prep killed mid-sample and run again skips the complete samples, remakes the rest") {
@@ -155,7 +151,6 @@ TEST_CASE("faults: a NaN in a loss, a gradient or a parameter stops training and
     c.inject_nan_step = 7;
     CHECK_THROWS_WITH_AS(run_training(c, false), doctest::Contains(message.c_str()), Error);
     CHECK(bytes_of(c.out + "/last.safetensors") == bytes_of(one.out + "/last.safetensors"));
-    CHECK(bytes_of(c.out + "/best.safetensors") == bytes_of(one.out + "/best.safetensors"));
     CHECK(bytes_of(c.out + "/metrics.csv") == bytes_of(one.out + "/metrics.csv"));
     c.inject_nan = InjectNan::None;  // the fault gone, the run continues from its last good state
     REQUIRE(run_training(c, true) == 0);
@@ -171,7 +166,6 @@ TEST_CASE("faults: qloss train --inject-nan exits 1 naming the step, and the fir
                 r.output);
   check_checkpoints_whole(run, "after the NaN");
   CHECK(fs::exists(run + "/last.safetensors"));
-  CHECK_FALSE(fs::exists(run + "/best.safetensors"));
   const Ran bad = run_qloss(train_flags(data, run + "2") + " --inject-nan grad@0");
   CHECK_MESSAGE(bad.code == 2, bad.output);
 }

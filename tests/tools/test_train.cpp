@@ -26,7 +26,7 @@ TEST_CASE("train: 1 and 2 threads give identical metrics and checkpoint bytes") 
   const std::string two = train_fresh(tiny_config(data, base + "/two", 2));
   CHECK(bytes_of(one + "/metrics.csv") == bytes_of(two + "/metrics.csv"));
   CHECK(bytes_of(one + "/last.safetensors") == bytes_of(two + "/last.safetensors"));
-  CHECK(bytes_of(one + "/best.safetensors") == bytes_of(two + "/best.safetensors"));
+  CHECK_FALSE(fs::exists(one + "/best.safetensors"));  // no epoch is chosen on the test set
   const std::string again = train_fresh(tiny_config(data, base + "/again", 2));
   CHECK(bytes_of(one + "/metrics.csv") == bytes_of(again + "/metrics.csv"));
 }

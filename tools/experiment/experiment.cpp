@@ -20,6 +20,7 @@
 #include "tools/render/sharp_picture.h"
 #include "tools/train/progress.h"
 #include "tools/train/trained_model.h"
+#include "tools/train/train_data.h"
 #include "tools/train/trainer.h"
 
 namespace qloss {
@@ -266,7 +267,7 @@ int run_table1(const ExperimentOptions& o) {
     }
   }
 
-  // Evaluation of every row's final model (last.safetensors, not the best-on-test one) on every block.
+  // Evaluation of every row's final model (last.safetensors) on every block.
   std::vector<std::string> tests = o.tests.empty() ? o.data : o.tests;
   std::vector<std::string> block_names;
   std::vector<std::vector<Sample>> blocks;

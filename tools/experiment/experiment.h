@@ -18,7 +18,7 @@
 //
 // Two-term rows are weighted so that both terms contribute equally at the start: the Chamfer weight
 // is 1 and the other term's weight is (mean Chamfer) / (mean other term), both means taken over the
-// train split with the initialised model before any update (tools/train/trainer.h initial_loss_terms).
+// train split with the initialised model before any update (tools/train/train_data.h initial_loss_terms).
 // The weight, rounded to the 6 significant digits config.json keeps, and how it was found are in the
 // row's config.json ("loss", "calibration").
 //

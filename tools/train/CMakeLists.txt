@@ -8,6 +8,9 @@ add_library(qloss_train STATIC
   train_config.cpp
   train_step.cpp
   overlap.cpp
+  run_records.cpp
+  train_data.cpp
+  shard.cpp
   trainer.cpp
   trained_model.cpp
   evaluate.cpp

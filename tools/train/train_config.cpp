@@ -6,7 +6,7 @@
 #include "core/error.h"
 #include "core/io/json.h"
 #include "core/io/file_bytes.h"
-#include "tools/train/trainer.h"
+#include "tools/train/train_config.h"
 
 namespace qloss {
 

@@ -15,8 +15,8 @@ TrainedModel load_trained(const std::string& path) {
   TrainedModel t;
   fs::path run = path, file;
   if (fs::is_directory(run)) {
-    file = fs::exists(run / "best.safetensors") ? run / "best.safetensors" : run / "last.safetensors";
-    QLOSS_CHECK(fs::exists(file), path, ": no best.safetensors or last.safetensors (is it a run folder of qloss train?)");
+    file = run / "last.safetensors";
+    QLOSS_CHECK(fs::exists(file), path, ": no last.safetensors (is it a run folder of qloss train?)");
   } else {
     QLOSS_CHECK(fs::exists(run), path, ": no such file or folder");
     file = run;

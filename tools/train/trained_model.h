@@ -17,8 +17,8 @@ struct TrainedModel {
   std::string checkpoint;
 };
 
-// RUN_DIR (its best.safetensors, else last.safetensors) or a checkpoint file (its folder's
-// config.json gives the model).
+// RUN_DIR (its last.safetensors, the final model) or a checkpoint file (its folder's config.json
+// gives the model).
 TrainedModel load_trained(const std::string& run_or_checkpoint);
 
 struct Reconstruction {
