@@ -77,14 +77,14 @@ SharpEdges sharp_edges(const MatrixX3d& V, const MatrixX3i& F, const SharpEdgeOp
   return s;
 }
 
-SharpSamples sharp_edge_samples(const MatrixX3d& V, const SharpEdges& sharp, double spacing) {
-  QLOSS_CHECK(std::isfinite(spacing) && spacing > 0.0, "sharp_edge_samples: expected a spacing > 0, got ", spacing);
-  QLOSS_CHECK(sharp.E.size() == 0 || (sharp.E.minCoeff() >= 0 && sharp.E.maxCoeff() < V.rows()),
-              "sharp_edge_samples: the edges name vertices outside the ", V.rows(), " given");
-  std::vector<Eigen::Index> per_edge(size_t(sharp.E.rows()));
+SharpSamples edge_samples(const MatrixX3d& V, const MatrixX2i& E, double spacing) {
+  QLOSS_CHECK(std::isfinite(spacing) && spacing > 0.0, "edge_samples: expected a spacing > 0, got ", spacing);
+  QLOSS_CHECK(E.size() == 0 || (E.minCoeff() >= 0 && E.maxCoeff() < V.rows()),
+              "edge_samples: the edges name vertices outside the ", V.rows(), " given");
+  std::vector<Eigen::Index> per_edge(size_t(E.rows()));
   Eigen::Index total = 0;
-  for (Eigen::Index e = 0; e < sharp.E.rows(); ++e) {
-    const double length = (V.row(sharp.E(e, 1)) - V.row(sharp.E(e, 0))).norm();
+  for (Eigen::Index e = 0; e < E.rows(); ++e) {
+    const double length = (V.row(E(e, 1)) - V.row(E(e, 0))).norm();
     per_edge[size_t(e)] = std::max<Eigen::Index>(1, Eigen::Index(std::ceil(length / spacing)));
     total += per_edge[size_t(e)];
   }
@@ -92,14 +92,22 @@ SharpSamples sharp_edge_samples(const MatrixX3d& V, const SharpEdges& sharp, dou
   s.points.resize(total, 3);
   s.edge.resize(total);
   Eigen::Index row = 0;
-  for (Eigen::Index e = 0; e < sharp.E.rows(); ++e) {
-    const Eigen::RowVector3d a = V.row(sharp.E(e, 0)), d = V.row(sharp.E(e, 1)) - a;
+  for (Eigen::Index e = 0; e < E.rows(); ++e) {
+    const Eigen::RowVector3d a = V.row(E(e, 0)), d = V.row(E(e, 1)) - a;
     const Eigen::Index n = per_edge[size_t(e)];
     for (Eigen::Index k = 0; k < n; ++k, ++row) {
       s.points.row(row) = a + (double(k) + 0.5) / double(n) * d;
       s.edge(row) = int(e);
     }
   }
+  s.corners.resize(0, 3);
+  return s;
+}
+
+SharpSamples sharp_edge_samples(const MatrixX3d& V, const SharpEdges& sharp, double spacing) {
+  SharpSamples s = edge_samples(V, sharp.E, spacing);
+  QLOSS_CHECK(sharp.corners.size() == 0 || (sharp.corners.minCoeff() >= 0 && sharp.corners.maxCoeff() < V.rows()),
+              "sharp_edge_samples: the corners name vertices outside the ", V.rows(), " given");
   s.corners.resize(sharp.corners.size(), 3);
   for (Eigen::Index c = 0; c < sharp.corners.size(); ++c) s.corners.row(c) = V.row(sharp.corners(c));
   return s;

@@ -54,6 +54,10 @@ struct SharpSamples {
 // the bounding-box diagonal).
 SharpSamples sharp_edge_samples(const MatrixX3d& V, const SharpEdges& sharp, double spacing);
 
+// The same points along any edges E (#E by 2 rows of V), without corners: what
+// sharp_edge_samples does for SharpEdges::E, for edges found another way (abc_features.h).
+SharpSamples edge_samples(const MatrixX3d& V, const MatrixX2i& E, double spacing);
+
 // The length of V's axis-aligned bounding-box diagonal (0 for no vertices).
 double bounding_box_diagonal(const MatrixX3d& V);
 
