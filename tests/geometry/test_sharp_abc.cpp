@@ -30,8 +30,8 @@
 #include <sstream>
 #include <utility>
 
-#include "abc_features.h"
 #include "core/io/file_bytes.h"
+#include "geometry/abc_features.h"
 #include "geometry/read_mesh.h"
 #include "geometry/sharp_edges.h"
 #include "tests/test_util.h"
@@ -59,7 +59,7 @@ struct Annotation {
 
 Annotation from_yml(const std::string& yml, Eigen::Index vertices) {
   Annotation a{{}, std::vector<char>(size_t(vertices), 0), std::vector<char>(size_t(vertices), 0)};
-  for (const FeatureCurve& c : read_feature_curves(yml)) {
+  for (const FeatureCurve& c : read_abc_features(yml)) {
     const bool in_range = std::all_of(c.vert_indices.begin(), c.vert_indices.end(), [&](int v) { return v < vertices; });
     REQUIRE(in_range);
     for (int v : c.vert_indices) (c.sharp ? a.on_sharp : a.on_smooth)[size_t(v)] = 1;
@@ -171,10 +171,7 @@ TEST_CASE("sharp edges: the detector agrees with ABC's sharp-curve annotations")
       // it off and renumbered; checked below), so its .fea, the same curves renumbered, stands in.
       {"guohaoxiang__NH-Rep/00007974_5.obj", "guohaoxiang__NH-Rep/00007974_5.fea", 0.9, 0.9, 0.6},
   };
-  if (shared_path("data/abc").empty()) {
-    MESSAGE("skipped: ../shared/data/abc not found");
-    return;
-  }
+  if (shared_path("data/abc").empty()) return skip("../shared/data/abc not found (set QLOSS_SHARED)");
   for (const Pair& p : pairs) {
     const std::string obj = shared_path("data/abc/" + p.obj), note = shared_path("data/abc/" + p.annotation);
     if (obj.empty() || note.empty()) {

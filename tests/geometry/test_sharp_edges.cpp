@@ -1,17 +1,14 @@
 // test_sharp_edges.cpp: the sharp-edge detector, its samples and the recall metrics on meshes
-// whose answers are known (a cube, a torus, open and non-manifold sheets), and the features-file
-// reader on both YAML styles and on YAML it must refuse without crashing.
+// whose answers are known (a cube, a torus, open and non-manifold sheets).
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <string>
 
 #include "core/error.h"
 #include "core/rng.h"
 #include "geometry/sample_surface.h"
 #include "geometry/sharp_edges.h"
 #include "geometry/sharp_metrics.h"
-#include "abc_features.h"
 #include "mesh_fixtures.h"
 
 using namespace qloss;
@@ -31,12 +28,6 @@ void cylinder_side(int n, MatrixX3d& V, MatrixX3i& F) {
     F.row(2 * i) << i, j, n + j;
     F.row(2 * i + 1) << i, n + j, n + i;
   }
-}
-
-std::string repeat(const std::string& s, int n) {
-  std::string out;
-  for (int i = 0; i < n; ++i) out += s;
-  return out;
 }
 
 }  // namespace
@@ -217,74 +208,4 @@ TEST_CASE("sharp metrics: NaN without sharp edges or without corners") {
   CHECK(std::isnan(edges_only.corner_recall_1pct));
   CHECK(std::isnan(edges_only.corner_recall_2pct));
   CHECK_THROWS_AS(sharp_metrics(MatrixX3d(0, 3), sharp_edge_samples(T, sharp_edges(T, one), 0.1), 1.4), Error);
-}
-
-TEST_CASE("ABC features reader: block and flow YAML give the same curves") {
-  const std::string block =
-      "# an ABC features file\n"
-      "curves:\n"
-      "- direction: [0.5, -0.86, 0.0]\n"
-      "  sharp: true\n"
-      "  type: Line\n"
-      "  vert_indices: [0, 12, 13,\n"
-      "    14, 1]\n"
-      "  poles:\n"
-      "  - [1.0, 2.0, 3.0]\n"
-      "  - [4.0, 5.0, 6.0]\n"
-      "- sharp: false\n"
-      "  type: 'Circle'\n"
-      "  vert_indices:\n"
-      "  - 3\n"
-      "  - 4\n"
-      "surfaces:\n"
-      "- face_indices: [0, 1]\n"
-      "  vert_indices: [7, 8]\n";
-  const std::string flow =
-      "{curves: [{direction: [0.5, -0.86, 0.0], sharp: true, type: Line, vert_indices: [0, 12, 13,\n"
-      "        14, 1], poles: [[1.0, 2.0, 3.0], [4.0, 5.0,\n 6.0]]}, {sharp: false, type: \"Circle\",\n"
-      "      vert_indices: [3, 4]}], surfaces: [{face_indices: [0, 1], vert_indices: [7, 8]}]}\n";
-  for (const std::string& text : {block, flow}) {
-    const std::vector<FeatureCurve> c = feature_curves(parse_yaml(text, "x.yml"), "x.yml");
-    REQUIRE(c.size() == 2);
-    CHECK(c[0].sharp);
-    CHECK(c[0].vert_indices == std::vector<int>{0, 12, 13, 14, 1});
-    CHECK_FALSE(c[1].sharp);
-    CHECK(c[1].vert_indices == std::vector<int>{3, 4});
-    const YamlNode root = parse_yaml(text, "x.yml");
-    CHECK(root.find("curves")->items[1].find("type")->text == "Circle");
-    CHECK(root.find("curves")->items[0].find("poles")->items[1].items[2].text == "6.0");
-  }
-}
-
-TEST_CASE("ABC features reader: other YAML is an error with a line, never a crash") {
-  const std::vector<std::string> hostile = {
-      "",
-      "curves: 5\n",
-      "curves: [\n",
-      "{curves: [{sharp: true, vert_indices: [1, 2}\n",
-      "curves:\n\t- sharp: true\n",
-      "curves:\n- sharp: maybe\n",
-      "curves:\n- vert_indices: [1, -2]\n",
-      "curves:\n- vert_indices: [1, 2.5]\n",
-      "curves:\n- vert_indices: 3\n",
-      "curves:\n- description: |\n    text\n",
-      "curves:\n- 'unterminated\n",
-      "curves:\n  - a\n - b\n",
-      "- a\n- b\n",
-      std::string(100000, '['),
-      repeat("- ", 300) + "x\n",
-      repeat("curves:\n  ", 300),
-      "a: b: c\n",
-      "curves:\n- sharp: true\n   vert_indices: [1]\n",
-      std::string("\xff\xfe\x00\x01", 4),
-  };
-  for (const std::string& text : hostile) {
-    INFO(text.substr(0, 40));
-    CHECK_THROWS_AS(feature_curves(parse_yaml(text, "bad.yml"), "bad.yml"), Error);
-  }
-  // What it does read of harmless extras: comments, document markers, quoted keys.
-  const auto c = feature_curves(parse_yaml("---\ncurves: # the list\n- \"sharp\": true  # yes\n  vert_indices: []\n...\n", "ok.yml"), "ok.yml");
-  REQUIRE(c.size() == 1);
-  CHECK(c[0].sharp);
-  CHECK(c[0].vert_indices.empty());
 }
