@@ -4,5 +4,6 @@ add_library(qloss_prep STATIC
   prep_sources.cpp
   prep_pipeline.cpp
   prep_summary.cpp
+  sample_annotation.cpp
 )
 target_link_libraries(qloss_prep PUBLIC qloss_train qloss_parts)
