@@ -44,10 +44,12 @@ TEST_CASE("evaluate_shape: sharp-edge recall and counts, NaN without sharp edges
   write_evaluation({m, none}, dir, "test", EvalOptions{.sharp_angle_deg = 91.0});
   const std::string csv = read_file_bytes(dir + "/eval.csv"), md = read_file_bytes(dir + "/eval.md");
   CHECK(csv.rfind("shape,chamfer_x1e3,metro_x10,fscore_1pct,normal_consistency,quadric,edge_recall_1pct,edge_recall_2pct,"
-                  "edge_distance_mean,edge_distance_max,corner_recall_1pct,corner_recall_2pct,sharp_edges,corners\n",
+                  "edge_distance_mean,edge_distance_max,corner_recall_1pct,corner_recall_2pct,sharp_edges,corners,"
+                  "annotated_recall_1pct,annotated_recall_2pct,annotated_distance_mean,annotated_near_detector_1pct,"
+                  "detector_near_annotated_1pct,annotated_segments\n",
                   0) == 0);
   CHECK(csv.find(",1,1,") != std::string::npos);
-  CHECK(csv.find(",nan,nan,nan,nan,nan,nan,0,0\n") != std::string::npos);
+  CHECK(csv.find(",nan,nan,nan,nan,nan,nan,0,0,,,,,,\n") != std::string::npos);  // no annotation: empty cells
   CHECK(md.find("| sharp-edge recall at 1% of the diagonal (1 of 2 shapes) | 1 | | 1 |") != std::string::npos);
   CHECK(md.find("| corner recall at 2% of the diagonal (1 of 2 shapes) |") != std::string::npos);
   CHECK(md.find("at least 91 degrees") != std::string::npos);

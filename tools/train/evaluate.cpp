@@ -26,13 +26,37 @@ static Tensor as_tensor(const MatrixX3d& P) {
   return Tensor::from({1, P.rows(), 3}, std::move(v));
 }
 
-// The sharp-feature fields of m: the input's sharp edges and corners against the points.
-static void add_sharp_metrics(const Sample& s, const Reconstruction& r, const EvalOptions& options, ShapeMetrics& m) {
+// The fraction of the points Q within tau of some point of P; NaN without Q, 0 without P.
+static double share_near(const MatrixX3d& Q, const MatrixX3d& P, double tau) {
+  if (P.rows() == 0) return Q.rows() == 0 ? std::nan("") : 0.0;
+  return fraction_below(nearest_distances(P, Q), tau);
+}
+
+// The annotation fields of m: the annotated sharp curves against the points and the detector.
+static void add_annotated_metrics(const SharpCurves& a, const Reconstruction& r, const SharpSamples& detected,
+                                  double spacing, double diagonal, ShapeMetrics& m) {
+  const SharpSamples annotated = edge_samples(a.V, a.E, spacing);
+  const SharpMetrics q = sharp_metrics(r.points, annotated, diagonal);
+  m.annotated = true;
+  m.annotated_segments = a.E.rows();
+  m.annotated_recall_1pct = q.edge_recall_1pct;
+  m.annotated_recall_2pct = q.edge_recall_2pct;
+  m.annotated_distance_mean = q.edge_distance_mean;
+  m.annotated_near_detector_1pct = share_near(annotated.points, detected.points, 0.01 * diagonal);
+  m.detector_near_annotated_1pct = share_near(detected.points, annotated.points, 0.01 * diagonal);
+}
+
+// The sharp-feature fields of m: the input's sharp edges and corners against the points, and the
+// annotation's when there is one.
+static void add_sharp_metrics(const Sample& s, const Reconstruction& r, const EvalOptions& options,
+                              const SharpCurves* annotated, ShapeMetrics& m) {
   const SharpEdges sharp = sharp_edges(s.V, s.F, {.angle_deg = options.sharp_angle_deg});
   const double diagonal = bounding_box_diagonal(s.V);
   m.sharp_edges = sharp.E.rows();
   m.corners = sharp.corners.size();
-  const SharpMetrics q = sharp_metrics(r.points, sharp_edge_samples(s.V, sharp, options.sharp_spacing * diagonal), diagonal);
+  const SharpSamples detected = sharp_edge_samples(s.V, sharp, options.sharp_spacing * diagonal);
+  if (annotated) add_annotated_metrics(*annotated, r, detected, options.sharp_spacing * diagonal, diagonal, m);
+  const SharpMetrics q = sharp_metrics(r.points, detected, diagonal);
   m.edge_recall_1pct = q.edge_recall_1pct;
   m.edge_recall_2pct = q.edge_recall_2pct;
   m.edge_distance_mean = q.edge_distance_mean;
@@ -45,7 +69,8 @@ ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, uint64_t s
   return evaluate_shape(s, r, EvalOptions{.seed = seed});
 }
 
-ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, const EvalOptions& options) {
+ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, const EvalOptions& options,
+                            const SharpCurves* annotated) {
   ShapeMetrics m;
   m.name = s.name;
   const Tensor X = as_tensor(s.V), Y = as_tensor(r.points);
@@ -66,7 +91,7 @@ ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, const Eval
   for (Eigen::Index i = 0; i < samples.rows(); ++i) sample_normals.row(i) = fn.row(face(i));
   if (r.patch_F.rows() > 0)
     m.normal_consistency = normal_consistency(r.points, per_vertex_normals(r.patch_V, r.patch_F), samples, sample_normals);
-  add_sharp_metrics(s, r, options, m);
+  add_sharp_metrics(s, r, options, annotated, m);
   return m;
 }
 
@@ -92,6 +117,60 @@ static std::vector<double> defined(const std::vector<double>& v) {
   return out;
 }
 
+// eval.md's section on the annotations: a row per annotated shape and their mean, the features
+// files not used and why; "" when no shape had a features file.
+static std::string annotation_section(const std::vector<ShapeMetrics>& rows, const EvalOptions& options) {
+  std::vector<const ShapeMetrics*> annotated, noted;
+  for (const ShapeMetrics& m : rows) {
+    if (m.annotated) annotated.push_back(&m);
+    if (!m.annotation_note.empty()) noted.push_back(&m);
+  }
+  if (annotated.empty() && noted.empty()) return "";
+  std::ostringstream md;
+  char buf[512];
+  md << "\n## Against ABC's sharp-curve annotations\n\n" << annotated.size() << " of " << rows.size()
+     << " shapes have an ABC features file that fits (tools/prep/sample_annotation.h).";
+  if (!annotated.empty()) {
+    md << "\n\n| shape | annotated recall 1% | annotated recall 2% | detector recall 1% | detector recall 2% | "
+          "annotated near detector | detector near annotated | segments |\n|---|---|---|---|---|---|---|---|\n";
+    std::vector<double> columns[6];
+    for (const ShapeMetrics* m : annotated) {
+      const double v[6] = {m->annotated_recall_1pct, m->annotated_recall_2pct,       m->edge_recall_1pct,
+                           m->edge_recall_2pct,      m->annotated_near_detector_1pct, m->detector_near_annotated_1pct};
+      std::snprintf(buf, sizeof buf, "| %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %lld |\n", m->name.c_str(), v[0], v[1],
+                    v[2], v[3], v[4], v[5], (long long)m->annotated_segments);
+      md << buf;
+      for (int k = 0; k < 6; ++k)
+        if (!std::isnan(v[k])) columns[k].push_back(v[k]);
+    }
+    double mean[6];
+    for (int k = 0; k < 6; ++k) {
+      mean[k] = columns[k].empty() ? std::nan("") : 0.0;
+      for (double x : columns[k]) mean[k] += x / double(columns[k].size());
+    }
+    std::snprintf(buf, sizeof buf, "| mean | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | |\n", mean[0], mean[1], mean[2],
+                  mean[3], mean[4], mean[5]);
+    md << buf;
+    std::snprintf(buf, sizeof buf,
+                  "\nThe annotation's sharp curves (`sharp: true`; the raw mesh's vertices mapped into the shape's unit "
+                  "sphere) are sampled as the detected edges are: each segment between consecutive curve vertices at "
+                  "spacing %g of the diagonal. ",
+                  options.sharp_spacing);
+    md << buf
+       << "Annotated recall: the fraction of those samples with a reconstruction point closer than 1% (2%) of the "
+          "diagonal; detector recall: the same for the detected edges (edge_recall in eval.csv). Annotated near "
+          "detector: the fraction of annotated samples within 1% of the diagonal of a detected-edge sample; detector "
+          "near annotated: the fraction of detected-edge samples within 1% of an annotated one. nan: nothing to "
+          "count (no annotated or no detected samples); the means skip it.";
+  }
+  md << "\n";
+  if (!noted.empty()) {
+    md << "\nFeatures files not used:\n";
+    for (const ShapeMetrics* m : noted) md << "- " << m->annotation_note << "\n";
+  }
+  return md.str();
+}
+
 void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& out_dir, const std::string& title,
                       const EvalOptions& options) {
   QLOSS_CHECK(!rows.empty(), "evaluation: no shapes");
@@ -100,16 +179,21 @@ void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& 
   std::ostringstream csv;
   csv << "shape,chamfer_x1e3,metro_x10,fscore_1pct,normal_consistency,quadric,"
          "edge_recall_1pct,edge_recall_2pct,edge_distance_mean,edge_distance_max,corner_recall_1pct,corner_recall_2pct,"
-         "sharp_edges,corners\n";
+         "sharp_edges,corners,annotated_recall_1pct,annotated_recall_2pct,annotated_distance_mean,"
+         "annotated_near_detector_1pct,detector_near_annotated_1pct,annotated_segments\n";
   char buf[256];
   for (const ShapeMetrics& m : rows) {
     std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%.6g,%.6g", m.name.c_str(), m.chamfer_x1e3, m.metro_x10, m.fscore,
                   m.normal_consistency, m.quadric);
     csv << buf;
-    std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%lld,%lld\n", m.edge_recall_1pct, m.edge_recall_2pct,
+    std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%lld,%lld", m.edge_recall_1pct, m.edge_recall_2pct,
                   m.edge_distance_mean, m.edge_distance_max, m.corner_recall_1pct, m.corner_recall_2pct,
                   (long long)m.sharp_edges, (long long)m.corners);
     csv << buf;
+    std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.6g,%.6g,%lld", m.annotated_recall_1pct, m.annotated_recall_2pct,
+                  m.annotated_distance_mean, m.annotated_near_detector_1pct, m.detector_near_annotated_1pct,
+                  (long long)m.annotated_segments);
+    csv << (m.annotated ? buf : ",,,,,,") << "\n";  // six empty cells without an annotation
   }
   write_file_atomically(csv_path, csv.str());
   auto column = [&](double ShapeMetrics::*f) {
@@ -174,7 +258,8 @@ void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& 
      << "Recall at tau: the fraction of edge samples (corners) with a reconstruction point closer than tau, "
         "tau = 1% and 2% of the diagonal; distance: from each edge sample to the nearest reconstruction point, "
         "in the unit sphere's units. A shape without sharp edges (corners) has no such values (nan in eval.csv); "
-        "each row says over how many shapes it is taken.\n";
+        "each row says over how many shapes it is taken.\n"
+     << annotation_section(rows, options);
   write_file_atomically(md_path, md.str());
 }
 

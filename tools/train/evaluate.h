@@ -20,12 +20,26 @@
 //                 geometry/sharp_metrics.h: recall at 1% / 2% of the diagonal, distances in the
 //                 unit sphere's units); NaN for a shape without sharp edges / corners
 //   sharp_edges, corners  how many the input has
+// When the shape has an ABC sharp-curve annotation (tools/prep/sample_annotation.h: its sharp
+// curves' segments, in the shape's frame), the same measures against it, its segments sampled as
+// the detected edges are (edge_samples, spacing options.sharp_spacing of the diagonal):
+//   annotated_recall_1pct, annotated_recall_2pct, annotated_distance_mean
+//                 the fraction of annotated samples with a reconstruction point closer than 1% /
+//                 2% of the diagonal, and their mean distance to the nearest one
+//   annotated_near_detector_1pct  the fraction of annotated samples within 1% of the diagonal of
+//                 a detector sample (how much of the annotation the detector finds)
+//   detector_near_annotated_1pct  the fraction of detector samples within 1% of an annotated
+//                 sample (how much of what the detector finds is annotated)
+//   annotated_segments  how many segments the annotation has on this shape
+// NaN where a fraction has nothing to count (no annotated or no detector samples); without an
+// annotation, eval.csv leaves these cells empty.
 // The split's summary: median and max of chamfer_x1e3 and metro_x10 (as the paper), means of all;
 // the sharp-feature rows skip NaN and say how many shapes they cover.
 #pragma once
 #include <string>
 #include <vector>
 
+#include "geometry/abc_features.h"
 #include "tools/train/trained_model.h"
 
 namespace qloss {
@@ -36,6 +50,12 @@ struct ShapeMetrics {
   double edge_recall_1pct = 0, edge_recall_2pct = 0, edge_distance_mean = 0, edge_distance_max = 0;
   double corner_recall_1pct = 0, corner_recall_2pct = 0;
   int64_t sharp_edges = 0, corners = 0;
+  // Against the shape's annotation (filled by evaluate_shape when it is given one).
+  bool annotated = false;
+  double annotated_recall_1pct = 0, annotated_recall_2pct = 0, annotated_distance_mean = 0;
+  double annotated_near_detector_1pct = 0, detector_near_annotated_1pct = 0;
+  int64_t annotated_segments = 0;
+  std::string annotation_note;  // set by the caller, for eval.md: why a features file was not used
 };
 
 struct EvalOptions {
@@ -44,12 +64,15 @@ struct EvalOptions {
   double sharp_spacing = 0.005;   // sharp-edge sample spacing, a fraction of the diagonal
 };
 
-ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, const EvalOptions& options);
+// `annotated`: the shape's annotated sharp curves in its frame (geometry/abc_features.h), or null.
+ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, const EvalOptions& options,
+                            const SharpCurves* annotated = nullptr);
 // The default options with this seed.
 ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, uint64_t seed);
 
 // eval.csv (one row per shape) and eval.md (the summary table with the conventions, which name
-// the options) in out_dir.
+// the options; a section on the annotations when a shape had one, or a features file was not used)
+// in out_dir.
 void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& out_dir, const std::string& title,
                       const EvalOptions& options = {});
 
