@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -14,22 +15,25 @@
 #include "tools/train/evaluate.h"
 #include "tools/render/image.h"
 #include "tools/prep/prep_pipeline.h"
+#include "tools/prep/sample_annotation.h"
 #include "tools/train/progress.h"
 
 namespace qloss {
 
 namespace fs = std::filesystem;
 
-static const char* kEvalUsage = "usage: qloss eval RUN_DIR|CHECKPOINT [--data DIR] [--split test|train] [--out DIR] [--threads T]\n"
-    "                  [--sharp-angle DEG] [--kernels plain|fast]";
+static const char* kEvalUsage = "usage: qloss eval RUN_DIR|CHECKPOINT [--data DIR] [--split test|train|all] [--annotated]\n"
+    "                  [--out DIR] [--threads T] [--sharp-angle DEG] [--kernels plain|fast]";
 
 static const char* kEvalHelp =
     "Evaluate a trained model with the paper's metrics.\n\n%s\n\n"
     "  RUN_DIR|CHECKPOINT  a run folder of qloss train (uses best.safetensors, else last) or a checkpoint\n"
     "                      file inside one (its config.json gives the model)\n"
     "  --data DIR          the dataset (default: the one the run was trained on)\n"
-    "  --split S           test (default) or train\n"
-    "  --out DIR           where eval.csv and eval.md go (default RUN_DIR/eval_<split>)\n"
+    "  --split S           test (default), train, or all (train then test)\n"
+    "  --annotated         only the shapes with an ABC features file beside their source (below)\n"
+    "  --out DIR           where eval.csv and eval.md go (default RUN_DIR/eval_<split>, with\n"
+    "                      --annotated RUN_DIR/eval_<split>_annotated)\n"
     "  --sharp-angle DEG   the dihedral angle from which an input edge is sharp (default 30)\n"
     "  --kernels K         fast (default) or plain: the tier that runs the model (qloss train --help)\n\n"
     "Per shape: Chamfer distance x10^3, Metro error x10 (Hausdorff distance to the AtlasNet patch\n"
@@ -40,7 +44,14 @@ static const char* kEvalHelp =
     "sharp edges); edge and corner recall at 1%% and 2%% of the diagonal (the fraction with a\n"
     "reconstructed point that near), and the mean and max distance from edge samples to the nearest\n"
     "reconstructed point. A shape without sharp edges or corners has nan there, and the summary rows\n"
-    "say over how many shapes they are taken. eval.md states every convention.\n";
+    "say over how many shapes they are taken. eval.md states every convention.\n\n"
+    "ABC annotations: when a shape's source mesh (the sample's metadata) has ABC's features file beside\n"
+    "it (X_trimesh_NNN.obj -> X_features_NNN.yml, else X.obj -> X.yml), its sharp curves, checked to be\n"
+    "edges of that mesh and mapped into the shape's frame, are sampled the same way: eval.csv's last\n"
+    "columns give the recall of those samples at 1%% and 2%%, their mean distance, the fraction of them\n"
+    "within 1%% of a detected-edge sample and the fraction of detected-edge samples within 1%% of them\n"
+    "(empty cells without an annotation), and eval.md a section on them. A features file that does not\n"
+    "fit (another mesh's numbering, a parse error) is named on stderr and in eval.md, and not used.\n";
 
 static const char* kReconUsage =
     "usage: qloss reconstruct RUN_DIR|CHECKPOINT SAMPLE|MESH... --out DIR [--components largest|all] "
@@ -66,6 +77,24 @@ static const char* kReconHelp =
     "\nA mesh without faces, or whose components are all degenerate (fewer than 4 vertices, zero area),\n"
     "fails (exit 1) before anything is written.\n";
 
+// The shapes of a split ("all": train, then test), checked as qloss train checks them, and each
+// one's place in its own split list (its evaluation seed, so a test shape gets the same surface
+// samples with --split test and --split all).
+static std::vector<Sample> split_shapes(const std::string& data, const std::string& split, std::vector<uint64_t>& place) {
+  std::vector<Sample> shapes;
+  for (const std::string s : {"train", "test"}) {
+    if (split != "all" && split != s) continue;
+    check_dataset_readable(data, s);
+    std::vector<Sample> some = load_split(data, s, shapes.empty() ? 0 : shapes[0].V.rows());
+    for (size_t i = 0; i < some.size(); ++i) {
+      shapes.push_back(std::move(some[i]));
+      place.push_back(uint64_t(i));
+    }
+  }
+  if (shapes.empty()) throw UsageError(data + ": the " + split + " split lists no samples");
+  return shapes;
+}
+
 static int eval_command(int argc, char** argv) {
   Args a(argc, argv, 2);
   if (a.help()) {
@@ -73,7 +102,8 @@ static int eval_command(int argc, char** argv) {
     return 0;
   }
   const std::string split = a.text("split", "test");
-  if (split != "test" && split != "train") throw UsageError("--split must be test or train");
+  if (split != "test" && split != "train" && split != "all") throw UsageError("--split must be test, train or all");
+  const bool only_annotated = a.flag("annotated");
   std::string data = a.text("data", ""), out = a.text("out", "");
   EvalOptions options;
   options.sharp_angle_deg = a.real("sharp-angle", options.sharp_angle_deg, 0.01, 180.0);
@@ -85,17 +115,31 @@ static int eval_command(int argc, char** argv) {
   TrainedModel t = load_trained(target);
   if (data.empty()) data = t.config.data;
   const fs::path run = fs::is_directory(target) ? fs::path(target) : fs::path(target).parent_path();
-  if (out.empty()) out = (run / ("eval_" + split)).string();
-  check_dataset_readable(data, split);
-  const std::vector<Sample> shapes = load_split(data, split, 0);
-  if (shapes.empty()) throw UsageError(data + ": the " + split + " split lists no samples");
+  if (out.empty()) out = (run / ("eval_" + split + (only_annotated ? "_annotated" : ""))).string();
+  std::vector<uint64_t> place;
+  const std::vector<Sample> shapes = split_shapes(data, split, place);
   check_vertices_for_k(data, shapes[0].V.rows(), t.config.model.k);
-  std::vector<ShapeMetrics> rows;
-  Progress bar(int64_t(shapes.size()), "shapes");
+  std::vector<std::optional<SampleAnnotation>> annotations(shapes.size());
+  std::vector<std::string> notes(shapes.size());  // why a features file was not used
   for (size_t i = 0; i < shapes.size(); ++i) {
-    options.seed = uint64_t(i);
-    rows.push_back(evaluate_shape(shapes[i], reconstruct(*t.model, shapes[i].V), options));
-    bar.update(int64_t(i + 1), shapes[i].name);
+    annotations[i] = sample_annotation(shapes[i], notes[i]);
+    if (!notes[i].empty()) std::fprintf(stderr, "%s\n", notes[i].c_str());
+    if (annotations[i])
+      std::fprintf(stderr, "%s: annotated by %s (%lld sharp segments)\n", shapes[i].name.c_str(),
+                   annotations[i]->file.c_str(), (long long)annotations[i]->curves.E.rows());
+  }
+  std::vector<size_t> chosen;  // the shapes to evaluate, in split order
+  for (size_t i = 0; i < shapes.size(); ++i)
+    if (!only_annotated || annotations[i] || !notes[i].empty()) chosen.push_back(i);
+  if (chosen.empty()) fail(data, ": no shape of the ", split, " split has an ABC features file beside its source");
+  std::vector<ShapeMetrics> rows;
+  Progress bar(int64_t(chosen.size()), "shapes");
+  for (size_t i : chosen) {
+    options.seed = place[i];  // the shape's place in its split, with --annotated too
+    const SharpCurves* curves = annotations[i] ? &annotations[i]->curves : nullptr;
+    rows.push_back(evaluate_shape(shapes[i], reconstruct(*t.model, shapes[i].V), options, curves));
+    rows.back().annotation_note = notes[i];
+    bar.update(int64_t(rows.size()), shapes[i].name);
   }
   bar.finish("evaluated " + t.checkpoint);
   write_evaluation(rows, out, "qloss eval: " + t.checkpoint + " on " + data + " (" + split + ")", options);

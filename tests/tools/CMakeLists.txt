@@ -20,6 +20,8 @@ qloss_add_test(test_train_options LIBS qloss_tools SOURCES test_train_options.cp
 qloss_add_test(test_tiers LIBS qloss_tools SOURCES test_tiers.cpp)
 qloss_add_test(test_render LIBS qloss_tools SOURCES test_render.cpp)
 qloss_add_test(test_evaluate LIBS qloss_tools SOURCES test_evaluate.cpp)
+# qloss eval against ABC's sharp-curve annotations (a real one when ../shared has it).
+qloss_add_test(test_annotated_eval LIBS qloss_tools SOURCES test_annotated_eval.cpp)
 
 # qloss prep: the pipeline in-process, then the command's usage errors and a failing named file.
 qloss_add_test(test_prep LIBS qloss_tools SOURCES test_prep.cpp)
@@ -109,7 +111,8 @@ qloss_usage_test(train "--resume r --batch 4" "unknown option '--batch' (with --
 qloss_usage_test(eval "" "give one run folder or checkpoint")
 qloss_usage_test(eval "--bogus" "unknown option '--bogus'")
 qloss_usage_test(eval "a b" "give one run folder or checkpoint")
-qloss_usage_test(eval "r --split val" "--split must be test or train")
+qloss_usage_test(eval "r --split val" "--split must be test, train or all")
+qloss_usage_test(eval "r --annotated yes" "give one run folder or checkpoint")
 qloss_usage_test(eval "r --threads 0" "--threads must be in [1, 1024], got 0")
 qloss_usage_test(eval "r --data" "option --data needs a value")
 qloss_usage_test(eval "r --sharp-angle 200" "--sharp-angle must be in [0.01, 180], got 200")
