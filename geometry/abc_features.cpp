@@ -1,31 +1,26 @@
-// abc_features.h: the sharp-feature annotations of ABC (Koch et al., CVPR 2019), read for tests.
-//
-// An ABC features file (`*_features_NNN.yml`, and NH-Rep's `*.yml`) is YAML whose top-level
-// mapping has a list `curves`; each curve is a mapping with, among others, `sharp: true|false`
-// and `vert_indices: [i, j, ...]` (0-based indices into the matching OBJ's vertices, in order
-// along the curve). The files come in both YAML styles: block (`curves:` then `- key: value`
-// lines) and flow (`{curves: [{key: value, ...}, ...]}` wrapped over lines).
-//
-// parse_yaml reads just the YAML those files use: block mappings and sequences by indentation
-// (a sequence may sit at its key's indentation), flow `[...]` / `{...}` across lines, plain and
-// quoted scalars, `#` comments and `---`. Anything else — block scalars (`|`, `>`), anchors
-// used as structure, tabs as indentation, wrapped plain scalars, unclosed brackets, nesting
-// deeper than 200 — throws qloss::Error with the line, never crashes. Scalars are kept as text.
-#pragma once
+// abc_features.cpp: the YAML subset of ABC's features files, their sharp curves, and the curves
+// in a sample's frame (see abc_features.h).
+#include "geometry/abc_features.h"
+
+#include <algorithm>
 #include <charconv>
-#include <string>
-#include <vector>
+#include <cmath>
+#include <set>
+#include <utility>
 
 #include "core/error.h"
 #include "core/io/file_bytes.h"
 
-namespace qloss::test {
+namespace qloss {
+namespace {
 
+// A parsed YAML node; scalars are kept as text. `at` is the byte offset of its first character.
 struct YamlNode {
   enum Kind { kScalar, kSequence, kMapping } kind = kScalar;
-  std::string text;              // a scalar's text (empty for a missing value)
-  std::vector<std::string> keys; // a mapping's keys
-  std::vector<YamlNode> items;   // a sequence's items, or a mapping's values (one per key)
+  std::string text;               // a scalar's text (empty for a missing value)
+  std::vector<std::string> keys;  // a mapping's keys
+  std::vector<YamlNode> items;    // a sequence's items, or a mapping's values (one per key)
+  size_t at = 0;
 
   const YamlNode* find(const std::string& key) const {
     for (size_t i = 0; i < keys.size(); ++i)
@@ -34,9 +29,13 @@ struct YamlNode {
   }
 };
 
+int line_at(const std::string& s, size_t offset) {
+  return 1 + int(std::count(s.begin(), s.begin() + std::ptrdiff_t(std::min(offset, s.size())), '\n'));
+}
+
 class YamlParser {
  public:
-  explicit YamlParser(const std::string& text, std::string name) : s_(text), name_(std::move(name)) {}
+  YamlParser(const std::string& text, const std::string& name) : s_(text), name_(name) {}
 
   YamlNode parse() {
     YamlNode root = block(0, 0);
@@ -47,14 +46,10 @@ class YamlParser {
 
  private:
   const std::string& s_;
-  std::string name_;
+  const std::string& name_;
   size_t i_ = 0;
 
-  [[noreturn]] void error(const std::string& what) const {
-    int line = 1;
-    for (size_t k = 0; k < i_ && k < s_.size(); ++k) line += s_[k] == '\n';
-    fail(name_, ":", line, ": ", what);
-  }
+  [[noreturn]] void error(const std::string& what) const { fail(name_, ":", line_at(s_, i_), ": ", what); }
   bool at_end() const { return i_ >= s_.size(); }
   char peek(size_t ahead = 0) const { return i_ + ahead < s_.size() ? s_[i_ + ahead] : '\0'; }
   static bool blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\0'; }
@@ -92,26 +87,33 @@ class YamlParser {
   void enter(int depth) const {
     if (depth > 200) error("nesting deeper than 200 levels");
   }
+  YamlNode node(YamlNode::Kind kind) const {
+    YamlNode n;
+    n.kind = kind;
+    n.at = i_;
+    return n;
+  }
 
-  std::string quoted() {
+  YamlNode quoted() {
+    YamlNode n = node(YamlNode::kScalar);
     const char q = peek();
-    std::string out;
     for (++i_;; ++i_) {
       if (at_end()) error(std::string("unterminated ") + q + "-quoted string");
       if (q == '"' && peek() == '\\' && i_ + 1 < s_.size()) {
-        out += s_[++i_];
+        n.text += s_[++i_];
       } else if (q == '\'' && peek() == '\'' && peek(1) == '\'') {
-        out += s_[++i_];
+        n.text += s_[++i_];
       } else if (peek() == q) {
         ++i_;
-        return out;
+        return n;
       } else {
-        out += peek();
+        n.text += peek();
       }
     }
   }
   // A plain scalar up to the end of the line, a ": " (when `key`), or (in flow) one of ,[]{}.
-  std::string plain(bool flow, bool key) {
+  YamlNode plain(bool flow, bool key) {
+    YamlNode n = node(YamlNode::kScalar);
     const size_t start = i_;
     while (!at_end() && peek() != '\n') {
       const char c = peek();
@@ -122,13 +124,10 @@ class YamlParser {
     }
     size_t end = i_;
     while (end > start && (s_[end - 1] == ' ' || s_[end - 1] == '\t' || s_[end - 1] == '\r')) --end;
-    return s_.substr(start, end - start);
-  }
-  YamlNode scalar(std::string text) {
-    YamlNode n;
-    n.text = std::move(text);
+    n.text = s_.substr(start, end - start);
     return n;
   }
+  YamlNode scalar(bool flow, bool key) { return peek() == '"' || peek() == '\'' ? quoted() : plain(flow, key); }
 
   // Whether the current line, from here, starts with a mapping key ("key:" then a blank).
   bool key_ahead() const {
@@ -148,20 +147,16 @@ class YamlParser {
   YamlNode block(size_t min_col, int depth) {
     enter(depth);
     skip_blank();
-    if (at_end() || column() < min_col) return {};
+    if (at_end() || column() < min_col) return node(YamlNode::kScalar);
     const size_t col = column();
     if (peek() == '[' || peek() == '{') return flow(depth + 1);
-    if (peek() == '"' || peek() == '\'') {
-      if (!key_ahead()) return scalar(quoted());
-    }
     if (sequence_dash()) return block_sequence(col, depth + 1);
     if (key_ahead()) return block_mapping(col, depth + 1);
-    return scalar(plain(false, false));
+    return scalar(false, false);
   }
 
   YamlNode block_sequence(size_t col, int depth) {
-    YamlNode n;
-    n.kind = YamlNode::kSequence;
+    YamlNode n = node(YamlNode::kSequence);
     for (;;) {
       skip_blank();
       if (at_end() || column() < col) break;
@@ -174,26 +169,23 @@ class YamlParser {
   }
 
   YamlNode block_mapping(size_t col, int depth) {
-    YamlNode n;
-    n.kind = YamlNode::kMapping;
+    YamlNode n = node(YamlNode::kMapping);
     for (;;) {
       skip_blank();
       if (at_end() || column() < col) break;
       if (column() > col) error("unexpected indentation in a mapping");
       if (sequence_dash()) break;
-      std::string key = (peek() == '"' || peek() == '\'') ? quoted() : plain(false, true);
+      std::string key = scalar(false, true).text;
       if (peek() != ':') error("expected ':' after the key '" + key + "'");
       ++i_;
       skip_inline();
-      YamlNode value;
+      YamlNode value = node(YamlNode::kScalar);
       if (at_end() || peek() == '\n') {  // the value is on the next lines: deeper, or a sequence here
         skip_blank();
         if (!at_end() && (column() > col || (column() == col && sequence_dash())))
           value = column() > col ? block(col + 1, depth) : block_sequence(col, depth + 1);
       } else {  // on this line, and nothing after it
-        value = peek() == '[' || peek() == '{' ? flow(depth + 1)
-                : peek() == '"' || peek() == '\'' ? scalar(quoted())
-                                                 : scalar(plain(false, false));
+        value = peek() == '[' || peek() == '{' ? flow(depth + 1) : scalar(false, false);
         skip_inline();
         if (!at_end() && peek() != '\n') error("expected the end of the line after the value of '" + key + "'");
       }
@@ -203,18 +195,10 @@ class YamlParser {
     return n;
   }
 
-  YamlNode flow_node(int depth) {
-    skip_blank();
-    if (peek() == '[' || peek() == '{') return flow(depth + 1);
-    if (peek() == '"' || peek() == '\'') return scalar(quoted());
-    return scalar(plain(true, false));
-  }
-
   YamlNode flow(int depth) {
     enter(depth);
     const char close = peek() == '[' ? ']' : '}';
-    YamlNode n;
-    n.kind = close == ']' ? YamlNode::kSequence : YamlNode::kMapping;
+    YamlNode n = node(close == ']' ? YamlNode::kSequence : YamlNode::kMapping);
     ++i_;
     for (;;) {
       skip_blank();
@@ -224,14 +208,15 @@ class YamlParser {
         return n;
       }
       if (n.kind == YamlNode::kMapping) {
-        skip_blank();
-        n.keys.push_back((peek() == '"' || peek() == '\'') ? quoted() : plain(true, true));
+        n.keys.push_back(scalar(true, true).text);
         skip_blank();
         if (peek() != ':') error("expected ':' after the key '" + n.keys.back() + "'");
         ++i_;
       }
-      n.items.push_back(flow_node(depth));
       skip_blank();
+      n.items.push_back(peek() == '[' || peek() == '{' ? flow(depth + 1) : scalar(true, false));
+      skip_blank();
+      if (at_end()) error(std::string("expected '") + close + "' before the end of the file");
       if (peek() == ',') {
         ++i_;
       } else if (peek() != close) {
@@ -241,37 +226,31 @@ class YamlParser {
   }
 };
 
-inline YamlNode parse_yaml(const std::string& text, const std::string& name) { return YamlParser(text, name).parse(); }
+}  // namespace
 
-// One annotated curve of an ABC features file.
-struct FeatureCurve {
-  bool sharp = false;
-  std::vector<int> vert_indices;
-};
-
-// The `curves` of a parsed features file; curves without vert_indices are kept with none.
-// Throws unless the top level is a mapping with a list `curves` of mappings whose sharp is
-// true / false and whose vert_indices are non-negative integers.
-inline std::vector<FeatureCurve> feature_curves(const YamlNode& root, const std::string& name) {
+std::vector<FeatureCurve> parse_abc_features(const std::string& text, const std::string& what) {
+  const YamlNode root = YamlParser(text, what).parse();
+  auto where = [&](const YamlNode& n) { return what + ":" + std::to_string(line_at(text, n.at)) + ": "; };
   const YamlNode* curves = root.kind == YamlNode::kMapping ? root.find("curves") : nullptr;
-  if (!curves || curves->kind != YamlNode::kSequence) fail(name, ": expected a top-level list 'curves'");
+  if (!curves || curves->kind != YamlNode::kSequence) fail(where(curves ? *curves : root), "expected a top-level list 'curves'");
   std::vector<FeatureCurve> out;
   for (const YamlNode& c : curves->items) {
-    if (c.kind != YamlNode::kMapping) fail(name, ": expected each curve to be a mapping");
+    if (c.kind != YamlNode::kMapping) fail(where(c), "expected each curve to be a mapping");
     FeatureCurve curve;
+    curve.line = line_at(text, c.at);
     if (const YamlNode* sharp = c.find("sharp")) {
-      if (sharp->text != "true" && sharp->text != "false")
-        fail(name, ": expected sharp: true or false, found '", sharp->text, "'");
+      if (sharp->kind != YamlNode::kScalar || (sharp->text != "true" && sharp->text != "false"))
+        fail(where(*sharp), "expected sharp: true or false, found '", sharp->text, "'");
       curve.sharp = sharp->text == "true";
     }
     if (const YamlNode* idx = c.find("vert_indices")) {
-      if (idx->kind != YamlNode::kSequence) fail(name, ": expected vert_indices to be a list");
+      if (idx->kind != YamlNode::kSequence) fail(where(*idx), "expected vert_indices to be a list");
       for (const YamlNode& v : idx->items) {
         int x = -1;
         const char* end = v.text.data() + v.text.size();
         const auto r = std::from_chars(v.text.data(), end, x);
         if (v.kind != YamlNode::kScalar || r.ec != std::errc() || r.ptr != end || x < 0)
-          fail(name, ": expected vertex indices, found '", v.text, "'");
+          fail(where(v), "expected a vertex index (an integer >= 0), found '", v.text, "'");
         curve.vert_indices.push_back(x);
       }
     }
@@ -280,8 +259,49 @@ inline std::vector<FeatureCurve> feature_curves(const YamlNode& root, const std:
   return out;
 }
 
-inline std::vector<FeatureCurve> read_feature_curves(const std::string& path) {
-  return feature_curves(parse_yaml(read_file_bytes(path), path), path);
+std::vector<FeatureCurve> read_abc_features(const std::string& path) { return parse_abc_features(read_file_bytes(path), path); }
+
+MatrixX2i sharp_curve_segments(const std::vector<FeatureCurve>& curves) {
+  std::set<std::pair<int, int>> pairs;
+  for (const FeatureCurve& c : curves)
+    if (c.sharp)
+      for (size_t i = 0; i + 1 < c.vert_indices.size(); ++i)
+        if (c.vert_indices[i] != c.vert_indices[i + 1]) pairs.insert(std::minmax(c.vert_indices[i], c.vert_indices[i + 1]));
+  MatrixX2i E(Eigen::Index(pairs.size()), 2);
+  Eigen::Index row = 0;
+  for (const auto& [a, b] : pairs) E.row(row++) << a, b;
+  return E;
 }
 
-}  // namespace qloss::test
+Eigen::Index segments_off_mesh(const MatrixX2i& segments, const MatrixX3i& F) {
+  std::set<std::pair<int, int>> sides;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) sides.insert(std::minmax(F(f, k), F(f, (k + 1) % 3)));
+  Eigen::Index off = 0;
+  for (Eigen::Index s = 0; s < segments.rows(); ++s) off += !sides.count(std::minmax(segments(s, 0), segments(s, 1)));
+  return off;
+}
+
+SharpCurves sharp_curves_in_frame(const MatrixX3d& raw, const MatrixX2i& segments, const Eigen::RowVector3d& centre,
+                                  double scale) {
+  QLOSS_CHECK(std::isfinite(scale) && scale > 0.0, "sharp_curves_in_frame: expected a scale > 0, got ", scale);
+  QLOSS_CHECK(segments.size() == 0 || (segments.minCoeff() >= 0 && segments.maxCoeff() < raw.rows()),
+              "sharp_curves_in_frame: the segments name vertices outside the ", raw.rows(), " given");
+  std::vector<int> row_of(size_t(raw.rows()), -1);  // raw index -> row of V
+  for (Eigen::Index i = 0; i < segments.size(); ++i) row_of[size_t(segments.data()[i])] = 0;
+  SharpCurves c;
+  c.raw.resize(Eigen::Index(std::count(row_of.begin(), row_of.end(), 0)));
+  c.V.resize(c.raw.size(), 3);
+  Eigen::Index a = 0;
+  for (size_t v = 0; v < row_of.size(); ++v) {
+    if (row_of[v] < 0) continue;
+    row_of[v] = int(a);
+    c.raw(a) = int(v);
+    c.V.row(a++) = (raw.row(Eigen::Index(v)) - centre) / scale;
+  }
+  c.E.resize(segments.rows(), 2);
+  for (Eigen::Index s = 0; s < segments.rows(); ++s) c.E.row(s) << row_of[size_t(segments(s, 0))], row_of[size_t(segments(s, 1))];
+  return c;
+}
+
+}  // namespace qloss
