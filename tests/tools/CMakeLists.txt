@@ -155,6 +155,8 @@ qloss_usage_test(experiment "table1 --quick --out x --rows chamfer,nope" "--rows
 qloss_usage_test(experiment "table1 --quick --out x --rows chamfer,chamfer" "--rows: 'chamfer' given twice")
 qloss_usage_test(experiment "table1 --data d --out x --epochs 0" "--epochs must be in [1, 1000000], got 0")
 qloss_usage_test(experiment "table1 --data d --out x --preset huge" "--preset must be lite or paper, got 'huge'")
+# qloss experiment summary (issue #28): its statistics.
+qloss_add_test(test_summary LIBS qloss_experiment SOURCES test_summary.cpp)
 
 # Reliability (issue #18): a full disk (file-size limit, a small tmpfs), two writers on one folder,
 # split names that are paths, folders that cannot be written or read (tests/tools/test_reliability.cpp
