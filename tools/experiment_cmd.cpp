@@ -1,4 +1,5 @@
-// experiment_cmd.cpp: `qloss experiment table1` — flags into ExperimentOptions (tools/experiment/experiment.h).
+// experiment_cmd.cpp: `qloss experiment table1` — flags into ExperimentOptions (tools/experiment/experiment.h);
+// `qloss experiment summary` — seed folders into SummaryOptions (tools/experiment/summary.h).
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -8,6 +9,7 @@
 #include "tools/cli.h"
 #include "tools/commands.h"
 #include "tools/experiment/experiment.h"
+#include "tools/experiment/summary.h"
 #include "tools/prep/prep_pipeline.h"
 
 namespace qloss {
@@ -20,7 +22,8 @@ static const char* kExperimentUsage =
     "usage: qloss experiment table1 --data DIR[,DIR...] [--test DIR[,DIR...]] --out DIR [--preset lite|paper]\n"
     "                               [--epochs E] [--rows ID,ID...] [--normals uniform|area] [--batch B] [--seed S]\n"
     "                               [--threads T]\n"
-    "       qloss experiment table1 --quick --out DIR";
+    "       qloss experiment table1 --quick --out DIR\n"
+    "       qloss experiment summary SEED_DIR [SEED_DIR...] --out DIR";
 
 static const char* kExperimentHelp =
     "Regenerate the paper's Table 1 (Agarwal et al., BMVC 2019): one network per loss, the same data,\n"
@@ -57,9 +60,44 @@ static const char* kExperimentHelp =
     "mesh, then each row's patch meshes), table1_sharp.png (the first of them: its sharp-edge samples green\n"
     "where a row's reconstruction comes within 1 %% of the diagonal, red where not). Ctrl-C or a kill\n"
     "stops the running row at a checkpoint; the same command continues it bit-identically and keeps\n"
-    "finished rows.\n";
+    "finished rows.\n\n"
+    "qloss experiment summary --help: several seeds of table1 in one report.\n";
+
+static const char* kSummaryHelp =
+    "Summarise several seeds of one `qloss experiment table1` (the same settings, each its own --seed and\n"
+    "--out): the spread over seeds, the paper's numbers beside ours, Quadric + Chamfer against Chamfer\n"
+    "shape by shape, and the balance of the two terms of each two-term row.\n\n%s\n\n"
+    "  SEED_DIR...  table1 folders (experiment.json, table1.csv, rows/); their experiment.json must agree\n"
+    "               but for the seed, and each seed may come once\n"
+    "  --out DIR    where summary.md and summary.csv go\n\n"
+    "summary.md, for each test block: (1) each table1.csv metric's mean and [min-max] over the seeds that\n"
+    "have the row; (2) CD x10^3 and Metro x10 beside the paper's Table 1 (BMVC 2019, ABC test set), rows\n"
+    "matched by label and lr; (3) each Quadric + Chamfer row against Chamfer of the same seed on the same\n"
+    "shapes (eval.csv): the share of shapes where it is better, the median paired difference with a 95 %%\n"
+    "percentile bootstrap interval (10000 resamples, fixed seed) and the exact sign-test p, per seed, whether\n"
+    "the sign holds in every seed, and all seeds pooled (labelled: not independent); (4) weighted other term /\n"
+    "weighted Chamfer at the first and last epoch (metrics.csv). summary.csv: the same numbers, one a line.\n";
+
+static int summary_command(int argc, char** argv) {
+  Args a(argc, argv, 3);
+  if (a.help()) {
+    std::printf(kSummaryHelp, kExperimentUsage);
+    return 0;
+  }
+  SummaryOptions o;
+  o.out = a.text("out", "");
+  a.finish();
+  o.seeds = a.positional();
+  if (o.seeds.empty()) throw UsageError("summary: give the seed folders (each made by qloss experiment table1 --seed S)");
+  if (o.out.empty()) throw UsageError("summary: --out DIR is required (where summary.md and summary.csv go)");
+  o.command = "qloss";
+  for (int i = 1; i < argc; ++i) o.command += std::string(" ") + argv[i];
+  run_summary(o);
+  return 0;
+}
 
 static int experiment_command(int argc, char** argv) {
+  if (argc > 2 && std::string(argv[2]) == "summary") return summary_command(argc, argv);
   Args a(argc, argv, 2);
   if (a.help()) {
     std::printf(kExperimentHelp, kExperimentUsage);
@@ -85,7 +123,8 @@ static int experiment_command(int argc, char** argv) {
   a.finish();
   const std::vector<std::string> words = a.positional();
   if (words.empty() || words[0] != "table1")
-    throw UsageError(words.empty() ? "which experiment? (table1)" : "unknown experiment '" + words[0] + "' (table1)");
+    throw UsageError(words.empty() ? "which experiment? (table1, summary)"
+                                   : "unknown experiment '" + words[0] + "' (table1, summary)");
   if (words.size() > 1) throw UsageError("unexpected argument '" + words[1] + "'");
   if (o.out.empty()) throw UsageError("--out DIR is required (the experiment folder)");
   if (quick && !data.empty()) throw UsageError("--quick makes its own data: give --data or --quick, not both");
@@ -114,7 +153,8 @@ static int experiment_command(int argc, char** argv) {
 }
 
 const Command kExperimentCommand{"experiment", kExperimentUsage,
-                                 "the paper's experiments: table1 trains one network per loss and tabulates them",
+                                 "the paper's experiments: table1 trains one network per loss and tabulates them; "
+                                 "summary joins seeds",
                                  experiment_command};
 
 }  // namespace qloss

@@ -146,8 +146,8 @@ qloss_usage_test(bench "--chamfer --threads 0" "--threads must be in [1, 1024], 
 qloss_add_test(test_experiment LIBS qloss_tools SOURCES test_experiment.cpp)
 target_compile_definitions(test_experiment PRIVATE QLOSS_BINARY="$<TARGET_FILE:qloss>")
 add_dependencies(test_experiment qloss)
-qloss_usage_test(experiment "" "which experiment? (table1)")
-qloss_usage_test(experiment "table2 --quick --out x" "unknown experiment 'table2' (table1)")
+qloss_usage_test(experiment "" "which experiment? (table1, summary)")
+qloss_usage_test(experiment "table2 --quick --out x" "unknown experiment 'table2' (table1, summary)")
 qloss_usage_test(experiment "table1 --out x" "--data DIR is required")
 qloss_usage_test(experiment "table1 --quick" "--out DIR is required")
 qloss_usage_test(experiment "table1 --quick --data d --out x" "give --data or --quick, not both")
@@ -155,8 +155,13 @@ qloss_usage_test(experiment "table1 --quick --out x --rows chamfer,nope" "--rows
 qloss_usage_test(experiment "table1 --quick --out x --rows chamfer,chamfer" "--rows: 'chamfer' given twice")
 qloss_usage_test(experiment "table1 --data d --out x --epochs 0" "--epochs must be in [1, 1000000], got 0")
 qloss_usage_test(experiment "table1 --data d --out x --preset huge" "--preset must be lite or paper, got 'huge'")
-# qloss experiment summary (issue #28): its statistics.
+# qloss experiment summary (issue #28): its statistics, the whole summary in-process on small seed
+# folders the test writes and the folders it refuses, then its usage errors.
 qloss_add_test(test_summary LIBS qloss_experiment SOURCES test_summary.cpp)
+qloss_usage_test(experiment "summary --out x" "summary: give the seed folders")
+qloss_usage_test(experiment "summary seed1 seed2" "summary: --out DIR is required")
+qloss_usage_test(experiment "summary no_such_seed --out x" "no_such_seed is not a finished qloss experiment table1 folder")
+qloss_usage_test(experiment "summary seed1 --out x --seed 1" "unknown option '--seed'")
 
 # Reliability (issue #18): a full disk (file-size limit, a small tmpfs), two writers on one folder,
 # split names that are paths, folders that cannot be written or read (tests/tools/test_reliability.cpp

@@ -2,5 +2,8 @@
 add_library(qloss_experiment STATIC
   experiment.cpp
   paired_stats.cpp
+  summary_data.cpp
+  summary.cpp
+  summary_paired.cpp
 )
 target_link_libraries(qloss_experiment PUBLIC qloss_train qloss_render)
