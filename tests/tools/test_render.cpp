@@ -1,6 +1,6 @@
 // test_render.cpp: pictures — the PNG writer checked by parsing and inflating its own output,
-// the rasteriser's coverage and depth test, the font's box, the comparison grid and the loss
-// plot, and the errors a user can cause.
+// the rasteriser's coverage and depth test, the font's box and line breaks, the comparison grid,
+// the figure grid and the loss plot, and the errors a user can cause.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -18,6 +18,7 @@
 #include "tests/test_util.h"
 #include "tools/render/comparison.h"
 #include "tools/render/deflate.h"
+#include "tools/render/figure_grid.h"
 #include "tools/render/font.h"
 #include "tools/render/loss_curves.h"
 #include "tools/render/png.h"
@@ -267,6 +268,11 @@ TEST_CASE("text stays in its box, a non-ASCII character is one '?', long text is
   CHECK(elide("runs/a/metrics.csv", 1000) == "runs/a/metrics.csv");
   CHECK(elide("runs/a/metrics.csv", text_width("...metrics.csv")) == "...metrics.csv");
   CHECK(elide("runs/\xc3\xa9/x", text_width("...x") + 3) == "...x");
+  using Lines = std::vector<std::string>;
+  CHECK(wrap("Quadric + Chamfer (lr 0.001)", text_width("Quadric + Chamfer", 2), 2) == Lines{"Quadric + Chamfer", "(lr 0.001)"});
+  CHECK(wrap("abc_defgh_ij", text_width("abc_defg")) == Lines{"abc_", "defgh_ij"});  // after a '_' when one fits
+  CHECK(wrap("abcdefgh", text_width("abc")) == Lines{"abc", "def", "gh"});
+  CHECK(wrap("  ", 50).empty());
   Image img(60, 30);
   draw_text(img, 5, 4, "Ag9", kBlack, 2);
   int inside = 0;
@@ -358,6 +364,47 @@ TEST_CASE("rendering is deterministic: the same scene gives the same bytes") {
   CHECK(a.height == 30 + 4 * 220);
   CHECK(a.rgb == b.rgb);
   CHECK(encode_png(a) == encode_png(b));
+}
+
+TEST_CASE("the figure grid: its size from its rows and columns, each column framed to show all of it, the same bytes") {
+  MatrixX3d V, far(1, 3);
+  MatrixX3i F;
+  centred_cube(V, F);
+  far << 3.0, 0.0, 0.0;  // far outside the unit sphere, to the right of the front 3/4 view
+  const GridRow cube{"", V, F, {200, 200, 200}, {}}, point{"", far, {}, {250, 0, 0}, {}};
+  const FigureGrid g{.row_labels = {"input", "a row label long enough to wrap"},
+                     .column_labels = {"cube", "cube, then a far point"},
+                     .cells = {{{cube}, "8 faces"}, {{cube}, ""}, {{}, "nothing"}, {{point}, "far"}},
+                     .view = standard_views()[0],
+                     .legend = {{"legend", kBlack}}};
+  const Image img = render_figure_grid(g);
+  CHECK(img.width == kFigureLabelWidth + 2 * kFigureCellWidth);
+  CHECK(img.height == kFigureHeader + 2 * kFigureCellHeight);
+  CHECK(img.rgb == render_figure_grid(g).rgb);
+  // Coloured (not grey or white) and drawn pixels of a cell's drawing, rules and caption left out.
+  auto pixels = [&](int c, int r, bool red) {
+    int n = 0;
+    const int x0 = kFigureLabelWidth + kFigureCellWidth * c, y0 = kFigureHeader + kFigureCellHeight * r;
+    for (int y = y0 + 1; y < y0 + kFigureCellHeight - 40; ++y)
+      for (int x = x0 + 1; x < x0 + kFigureCellWidth; ++x) {
+        const Rgb p = img.at(x, y);
+        n += red ? p.r > 2 * p.g + 40 : p != kWhite;
+      }
+    return n;
+  };
+  CHECK(pixels(0, 0, false) > 2 * pixels(1, 0, false));  // the cube alone is framed larger ...
+  CHECK(pixels(1, 0, false) > 1000);                      // ... than beside the far point,
+  CHECK(pixels(1, 1, true) > 20);                         // which is in the picture
+  CHECK(pixels(0, 1, false) == 0);
+  // 9 table rows and the input row by 4 shapes: at most ~2400 pixels wide.
+  const FigureGrid big{.row_labels = std::vector<std::string>(10, "row"), .column_labels = std::vector<std::string>(4, "shape"),
+                       .cells = std::vector<FigureCell>(40), .view = standard_views()[0], .legend = {}};
+  const Image b = render_figure_grid(big);
+  CHECK(b.width == 2330);
+  CHECK(b.height == kFigureHeader + 10 * kFigureCellHeight);
+  FigureGrid wrong = big;
+  wrong.cells.pop_back();
+  CHECK(error_of([&] { render_figure_grid(wrong); }).find("expected 40 cells (10 rows by 4 columns), got 39") != std::string::npos);
 }
 
 TEST_CASE("render_comparison refuses a patch list of the wrong length and a mesh without faces") {

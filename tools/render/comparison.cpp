@@ -18,24 +18,28 @@ constexpr int kHeader = 30;                          // the overall title (when 
 constexpr int kSupersample = 2;                      // drawn 2x2 larger, then averaged
 constexpr Rgb kText{20, 20, 20}, kRule{200, 200, 200};
 
-// Point radius in world units: about the spacing of #P points spread over a shape's surface
-// (~sqrt(area / P) with area ~ 4 for a shape in the unit sphere), shrunk a little so neighbours
-// stay apart, within limits that keep a few points visible and many points distinct.
-double point_radius(Eigen::Index points) {
-  return std::clamp(0.8 / std::sqrt(double(std::max<Eigen::Index>(points, 1))), 0.008, 0.03);
-}
-
 Image render_tile(const GridRow& row, const View& view) {
   Canvas canvas(kTileWidth * kSupersample, (kTileHeight - kTileTitle) * kSupersample);
-  if (row.F.rows() > 0)
-    render_mesh(row.V, row.F, view, canvas, row.colour, row.colours);
-  else
-    render_points(row.V, view, canvas, row.colour,
-                  (row.point_radius > 0 ? row.point_radius : point_radius(row.V.rows())) * canvas.scale(), row.colours);
+  draw_grid_row(row, view, canvas);
   return downsample(canvas.image, kSupersample);
 }
 
 }  // namespace
+
+// The default: about the spacing of #P points spread over a shape's surface (~sqrt(area / P) with
+// area ~ 4 for a shape in the unit sphere), shrunk a little so neighbours stay apart, within limits
+// that keep a few points visible and many points distinct.
+double point_radius(const GridRow& row) {
+  if (row.point_radius > 0) return row.point_radius;
+  return std::clamp(0.8 / std::sqrt(double(std::max<Eigen::Index>(row.V.rows(), 1))), 0.008, 0.03);
+}
+
+void draw_grid_row(const GridRow& row, const View& view, Canvas& canvas) {
+  if (row.F.rows() > 0)
+    render_mesh(row.V, row.F, view, canvas, row.colour, row.colours);
+  else
+    render_points(row.V, view, canvas, row.colour, point_radius(row) * canvas.scale(), row.colours);
+}
 
 Image render_grid(const std::vector<GridRow>& rows, const std::vector<View>& views, const std::string& title) {
   QLOSS_CHECK(!rows.empty() && !views.empty(), "render_grid: expected at least one row and one view, got ",

@@ -25,6 +25,14 @@ struct GridRow {
   double point_radius = 0;   // points: the radius in world units, 0 for one that suits their count
 };
 
+// The radius, in world units, row's points are drawn with: row.point_radius, or when that is 0
+// about the spacing of row.V.rows() points over a shape in the unit sphere.
+double point_radius(const GridRow& row);
+
+// Draws row's mesh (shaded, in row.colours or row.colour) or points (spheres of point_radius(row))
+// into canvas; row.label is not drawn.
+void draw_grid_row(const GridRow& row, const View& view, Canvas& canvas);
+
 // Inputs: rows (at least one), views (at least one), title (drawn on top; may be empty).
 // Returns a picture 300 * #views pixels wide with 220-pixel rows.
 Image render_grid(const std::vector<GridRow>& rows, const std::vector<View>& views, const std::string& title);

@@ -1,6 +1,7 @@
 // font.cpp: the 5x7 glyph table and the text drawing of font.h.
 #include "tools/render/font.h"
 
+#include <algorithm>
 #include <cstdint>
 
 namespace qloss {
@@ -76,6 +77,38 @@ std::string elide(std::string_view text, int max_width, int scale) {
   while (start < text.size() && text_width("..." + std::string(text.substr(start)), scale) > max_width) ++start;
   while (start < text.size() && (static_cast<unsigned char>(text[start]) & 0xC0) == 0x80) ++start;  // whole characters
   return "..." + std::string(text.substr(start));
+}
+
+std::vector<std::string> wrap(std::string_view text, int max_width, int scale) {
+  std::vector<std::string> lines;
+  std::string line;
+  for (size_t at = 0; at < text.size();) {
+    const size_t end = std::min(text.find(' ', at), text.size());
+    const std::string word(text.substr(at, end - at));
+    at = end + 1;
+    if (word.empty()) continue;
+    if (!line.empty() && text_width(line + " " + word, scale) <= max_width) {
+      line += " " + word;
+      continue;
+    }
+    if (!line.empty()) lines.push_back(line);
+    line = word;
+    while (text_width(line, scale) > max_width) {  // the most whole characters that fit (at least one)
+      size_t cut = 1, after_separator = 0;
+      for (size_t next = cut; next < line.size(); ++next)
+        if ((static_cast<unsigned char>(line[next]) & 0xC0) != 0x80) {
+          if (text_width(line.substr(0, next), scale) > max_width) break;
+          cut = next;
+          if (line[next - 1] == '_' || line[next - 1] == '-') after_separator = next;
+        }
+      while (cut < line.size() && (static_cast<unsigned char>(line[cut]) & 0xC0) == 0x80) ++cut;
+      if (after_separator > 0) cut = after_separator;
+      lines.push_back(line.substr(0, cut));
+      line = line.substr(cut);
+    }
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
 }
 
 int text_width(std::string_view text, int scale) {

@@ -10,6 +10,7 @@
 #pragma once
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "tools/render/image.h"
 
@@ -26,6 +27,11 @@ void draw_text_up(Image& image, int x, int y, std::string_view text, Rgb colour,
 // text itself when it is at most max_width pixels wide at scale, else "..." and as much of its end
 // as fits (the end of a path or a name says most).
 std::string elide(std::string_view text, int max_width, int scale = 1);
+
+// text broken at spaces into lines of at most max_width pixels at scale; a word wider than that is
+// cut into lines that fit, after its last '_' or '-' that fits when it has one, else between
+// characters. No lines for empty text.
+std::vector<std::string> wrap(std::string_view text, int max_width, int scale = 1);
 
 int text_width(std::string_view text, int scale = 1);  // 6 * scale per character, less the last gap
 int text_height(int scale = 1);                         // 9 * scale: capitals 7, descenders 2

@@ -33,7 +33,7 @@ Canvas::Canvas(int width, int height, Rgb background)
     : image(width, height, background),
       depth(size_t(width) * size_t(height), std::numeric_limits<float>::infinity()) {}
 
-double Canvas::scale() const { return 0.47 * std::min(image.width, image.height); }
+double Canvas::scale() const { return zoom * 0.47 * std::min(image.width, image.height); }
 
 namespace {
 
@@ -44,8 +44,8 @@ struct ScreenPoint {
 
 ScreenPoint project(const Eigen::RowVector3d& p, const View& view, const Canvas& canvas) {
   const double s = canvas.scale();
-  return {0.5 * canvas.image.width + s * p.dot(view.right), 0.5 * canvas.image.height - s * p.dot(view.up),
-          -p.dot(view.toward)};
+  return {0.5 * canvas.image.width + s * (p.dot(view.right) - canvas.centre.x()),
+          0.5 * canvas.image.height - s * (p.dot(view.up) - canvas.centre.y()), -p.dot(view.toward)};
 }
 
 // Lambert + ambient for a normal given in camera coordinates (right, up, toward), unit length.

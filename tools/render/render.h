@@ -39,12 +39,18 @@ View view_from_angles(std::string name, double azimuth_deg, double elevation_deg
 std::vector<View> standard_views();
 
 // A picture with its depth buffer, so several meshes and point sets can share one scene.
+// By default it frames the unit sphere; zoom and centre frame something else (figure_grid.h):
+// the point centre (world units along the view's right and up) lands at the picture's centre and
+// lengths are zoom times larger.
 struct Canvas {
   Image image;
   std::vector<float> depth;  // height * width; distance along -toward, +inf where nothing is drawn
+  double zoom = 1.0;                       // > 0
+  Eigen::Vector2d centre = {0.0, 0.0};     // (right, up) coordinates drawn at the picture's centre
 
   Canvas(int width, int height, Rgb background = kWhite);
-  // Pixels per unit length: the unit sphere's diameter is 94% of the shorter side.
+  // Pixels per unit length: zoom times the scale at which the unit sphere's diameter is 94% of
+  // the shorter side.
   double scale() const;
 };
 

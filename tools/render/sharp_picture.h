@@ -29,4 +29,9 @@ struct SharpPicture {
 
 Image render_sharp_recall(const SharpPicture& p);
 
+// The picture's middle row alone: the sharp-edge samples of p.V, p.F as points (radius 0.012),
+// kRecalled or kMissed by p.recon, labelled "edge samples, <recalled>/<all> within 1%". Counts
+// into *recalled and *samples when given.
+GridRow sharp_recall_samples(const SharpPicture& p, Eigen::Index* recalled = nullptr, Eigen::Index* samples = nullptr);
+
 }  // namespace qloss
