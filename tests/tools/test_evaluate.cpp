@@ -1,11 +1,12 @@
 // test_evaluate.cpp: qloss eval's per-shape sharp-feature metrics and how eval.csv / eval.md
 // report them (appended columns, NaN for shapes without the feature, rows that say how many
-// shapes they cover).
+// shapes they cover), and eval.csv read back (parse_evaluation).
 #include <doctest/doctest.h>
 
 #include <cmath>
 #include <string>
 
+#include "core/error.h"
 #include "core/io/file_bytes.h"
 #include "geometry/sharp_edges.h"
 #include "tests/geometry/mesh_fixtures.h"
@@ -51,6 +52,42 @@ TEST_CASE("evaluate_shape: sharp-edge recall and counts, NaN without sharp edges
   CHECK(md.find("| sharp-edge recall at 1% of the diagonal (1 of 2 shapes) | 1 | | 1 |") != std::string::npos);
   CHECK(md.find("| corner recall at 2% of the diagonal (1 of 2 shapes) |") != std::string::npos);
   CHECK(md.find("at least 91 degrees") != std::string::npos);
+}
+
+TEST_CASE("parse_evaluation reads back what write_evaluation wrote, names with commas and nan included") {
+  ShapeMetrics a{.name = "part, 1", .chamfer_x1e3 = 1.0 / 3.0, .metro_x10 = 2.5, .quadric = 123456.789, .sharp_edges = 12};
+  ShapeMetrics b{.name = "b", .edge_recall_1pct = std::nan(""), .corners = 3};
+  const std::string dir = temp_dir("evaluate_parse");
+  write_evaluation({a, b}, dir, "test");
+  const std::string csv = read_file_bytes(dir + "/eval.csv");
+  const std::vector<ShapeMetrics> back = parse_evaluation(csv, "eval.csv");
+  REQUIRE(back.size() == 2);
+  CHECK(back[0].name == "part, 1");
+  CHECK(back[0].chamfer_x1e3 == 0.333333);  // as written: 6 significant digits
+  CHECK(back[0].metro_x10 == 2.5);
+  CHECK(back[0].quadric == 123457.0);
+  CHECK(back[0].sharp_edges == 12);
+  CHECK(back[1].name == "b");
+  CHECK(std::isnan(back[1].edge_recall_1pct));
+  CHECK(back[1].corners == 3);
+  // Writing the parsed rows again gives the same bytes.
+  write_evaluation(back, dir, "test");
+  CHECK(read_file_bytes(dir + "/eval.csv") == csv);
+  // Damage names the line.
+  auto error_of = [](const std::string& text) {
+    try {
+      parse_evaluation(text, "e.csv");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const std::string header = csv.substr(0, csv.find('\n') + 1);
+  CHECK(error_of("shape,x\n").find("e.csv:1: not the header") != std::string::npos);
+  CHECK(error_of(header + "a,1,2\n").find("e.csv:2: expected a name and 13 values") != std::string::npos);
+  CHECK(error_of(csv + "c,1,2,3,4,5,6,7,8,9,10,x,0,0\n").find("e.csv:4: 'x' is not a number") != std::string::npos);
+  CHECK(error_of(csv.substr(0, csv.size() - 1)).find("e.csv:3: the last line has no end") != std::string::npos);
+  CHECK(error_of(header).find("e.csv: no shapes") != std::string::npos);
 }
 
 }  // namespace qloss::test

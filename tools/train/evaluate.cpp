@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 
@@ -92,15 +94,54 @@ static std::vector<double> defined(const std::vector<double>& v) {
   return out;
 }
 
+static const char* kEvalCsvHeader =
+    "shape,chamfer_x1e3,metro_x10,fscore_1pct,normal_consistency,quadric,"
+    "edge_recall_1pct,edge_recall_2pct,edge_distance_mean,edge_distance_max,corner_recall_1pct,corner_recall_2pct,"
+    "sharp_edges,corners\n";
+
+std::vector<ShapeMetrics> parse_evaluation(const std::string& csv, const std::string& what) {
+  QLOSS_CHECK(csv.compare(0, std::strlen(kEvalCsvHeader), kEvalCsvHeader) == 0, what, ":1: not the header of an eval.csv");
+  std::vector<ShapeMetrics> rows;
+  size_t at = std::strlen(kEvalCsvHeader);
+  for (int line = 2; at < csv.size(); ++line) {
+    const size_t end = csv.find('\n', at);
+    QLOSS_CHECK(end != std::string::npos, what, ":", line, ": the last line has no end");
+    const std::string text = csv.substr(at, end - at);
+    at = end + 1;
+    // 13 numbers after the name, which may hold commas itself: read from the right.
+    std::vector<double> v(13);
+    size_t stop = text.size();
+    for (int k = 12; k >= 0; --k) {
+      const size_t comma = stop > 0 ? text.rfind(',', stop - 1) : std::string::npos;
+      QLOSS_CHECK(comma != std::string::npos, what, ":", line, ": expected a name and 13 values");
+      const std::string field = text.substr(comma + 1, stop - comma - 1);
+      char* parsed = nullptr;
+      v[size_t(k)] = std::strtod(field.c_str(), &parsed);
+      QLOSS_CHECK(!field.empty() && *parsed == '\0', what, ":", line, ": '", field, "' is not a number");
+      stop = comma;
+    }
+    ShapeMetrics m;
+    m.name = text.substr(0, stop);
+    QLOSS_CHECK(!m.name.empty(), what, ":", line, ": no shape name");
+    double* fields[] = {&m.chamfer_x1e3,       &m.metro_x10,          &m.fscore,           &m.normal_consistency,
+                        &m.quadric,            &m.edge_recall_1pct,   &m.edge_recall_2pct, &m.edge_distance_mean,
+                        &m.edge_distance_max,  &m.corner_recall_1pct, &m.corner_recall_2pct};
+    for (size_t k = 0; k < 11; ++k) *fields[k] = v[k];
+    m.sharp_edges = int64_t(v[11]);
+    m.corners = int64_t(v[12]);
+    rows.push_back(std::move(m));
+  }
+  QLOSS_CHECK(!rows.empty(), what, ": no shapes");
+  return rows;
+}
+
 void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& out_dir, const std::string& title,
                       const EvalOptions& options) {
   QLOSS_CHECK(!rows.empty(), "evaluation: no shapes");
   std::filesystem::create_directories(out_dir);
   const std::string csv_path = out_dir + "/eval.csv", md_path = out_dir + "/eval.md";
   std::ostringstream csv;
-  csv << "shape,chamfer_x1e3,metro_x10,fscore_1pct,normal_consistency,quadric,"
-         "edge_recall_1pct,edge_recall_2pct,edge_distance_mean,edge_distance_max,corner_recall_1pct,corner_recall_2pct,"
-         "sharp_edges,corners\n";
+  csv << kEvalCsvHeader;
   char buf[256];
   for (const ShapeMetrics& m : rows) {
     std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%.6g,%.6g", m.name.c_str(), m.chamfer_x1e3, m.metro_x10, m.fscore,

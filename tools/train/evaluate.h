@@ -53,6 +53,10 @@ ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, uint64_t s
 void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& out_dir, const std::string& title,
                       const EvalOptions& options = {});
 
+// The rows of an eval.csv written by write_evaluation, as written (6 significant digits, nan where
+// undefined); `what` names it in errors, which give the line.
+std::vector<ShapeMetrics> parse_evaluation(const std::string& csv, const std::string& what);
+
 // The summaries' statistics (eval.md, qloss experiment's tables): the median (mean of the two
 // middle values for an even count) and the maximum of the values that are not NaN; NaN when none is.
 double median_defined(std::vector<double> v);
