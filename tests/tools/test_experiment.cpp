@@ -1,8 +1,12 @@
 // test_experiment.cpp: `qloss experiment table1 --quick` end to end — the files it writes, rows that
-// differ, the calibration recorded, and an interrupted experiment continued to the same bytes.
+// differ, the calibration recorded, evaluations reused only while their record holds, and an
+// interrupted experiment continued to the same bytes.
 #include <doctest/doctest.h>
 
+#include <sys/stat.h>
+
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "tests/test_util.h"
@@ -18,6 +22,19 @@ static int count_lines(const std::string& text) {
   int n = 0;
   for (char c : text) n += c == '\n';
   return n;
+}
+
+static int count_of(const std::string& text, const std::string& part) {
+  int n = 0;
+  for (size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+  return n;
+}
+
+// A file's inode and modification time: a file written again (atomically: a new inode) differs.
+static std::string stamp(const std::string& path) {
+  struct stat st {};
+  REQUIRE(::stat(path.c_str(), &st) == 0);
+  return std::to_string(st.st_ino) + "@" + std::to_string(st.st_mtim.tv_sec) + "." + std::to_string(st.st_mtim.tv_nsec);
 }
 
 TEST_CASE("experiment table1 --quick: every row is trained and evaluated and tabulated and drawn and the rows differ") {
@@ -48,10 +65,57 @@ TEST_CASE("experiment table1 --quick: every row is trained and evaluated and tab
   CHECK(qc.lr == doctest::Approx(1e-4));
   CHECK(load_config(out + "/rows/chamfer/config.json").lr == doctest::Approx(1e-3));
   CHECK(load_config(out + "/rows/chamfer/config.json").calibration.empty());
-  // The same command again keeps everything: nothing retrained, the same table.
+  // The same command again keeps everything: nothing retrained, nothing evaluated again (one line
+  // per reused evaluation, eval.csv not rewritten), the same table.
+  std::vector<std::string> stamps;
+  for (const ExperimentRow& row : rows) stamps.push_back(stamp(out + "/rows/" + row.id + "/eval_data/eval.csv"));
   const Ran again = run_qloss("experiment table1 --quick --out " + out);
+  INFO(again.output);
   REQUIRE(again.code == 0);
+  CHECK(count_of(again.output, ": reused ") == int(rows.size()));
+  CHECK(again.output.find("evaluated ") == std::string::npos);
+  for (size_t i = 0; i < rows.size(); ++i) CHECK(stamp(out + "/rows/" + rows[i].id + "/eval_data/eval.csv") == stamps[i]);
   CHECK(bytes_of(out + "/table1.csv") == csv);
+  fs::remove_all(out);
+}
+
+TEST_CASE("experiment table1: a row trained further alone is evaluated again, and a stale or damaged record is not reused") {
+  const std::string out = temp_dir("table1_cache");
+  const std::string cmd = "experiment table1 --quick --threads 2 --out " + out;
+  const std::string q = out + "/rows/quadric_chamfer/eval_data/", c = out + "/rows/chamfer/eval_data/";
+  REQUIRE(run_qloss(cmd + " --rows quadric_chamfer --epochs 3").code == 0);
+  const std::string q_stamp = stamp(q + "eval.csv");
+  // quadric_chamfer has its 3 epochs already: kept; chamfer is trained to 2 and evaluated.
+  const Ran two = run_qloss(cmd + " --rows quadric_chamfer,chamfer --epochs 2");
+  INFO(two.output);
+  REQUIRE(two.code == 0);
+  CHECK(two.output.find("quadric_chamfer on data: reused ") != std::string::npos);
+  CHECK(two.output.find("evaluated chamfer on data (epoch 2, step 2)") != std::string::npos);
+  // --epochs grows: chamfer continues to 3 and is evaluated again, quadric_chamfer is not.
+  const std::string c_stamp = stamp(c + "eval.csv");
+  const Ran three = run_qloss(cmd + " --rows quadric_chamfer,chamfer --epochs 3");
+  INFO(three.output);
+  REQUIRE(three.code == 0);
+  CHECK(count_of(three.output, ": reused ") == 1);
+  CHECK(three.output.find("quadric_chamfer on data: reused ") != std::string::npos);
+  CHECK(three.output.find("evaluated chamfer on data (epoch 3, step 3)") != std::string::npos);
+  CHECK(stamp(q + "eval.csv") == q_stamp);
+  CHECK(stamp(c + "eval.csv") != c_stamp);
+  // A record that names another checkpoint, and an eval.csv cut short: both evaluated again, to the same bytes.
+  const std::string q_csv = bytes_of(q + "eval.csv"), c_csv = bytes_of(c + "eval.csv");
+  std::string record = bytes_of(c + "source.json");
+  const std::string epoch3 = "\"epoch\": \"3\"";
+  const size_t at = record.find(epoch3);
+  REQUIRE(at != std::string::npos);
+  record.replace(at, epoch3.size(), "\"epoch\": \"2\"");
+  std::ofstream(c + "source.json", std::ios::binary) << record;
+  std::ofstream(q + "eval.csv", std::ios::binary) << q_csv.substr(0, q_csv.size() / 2);
+  const Ran again = run_qloss(cmd + " --rows quadric_chamfer,chamfer --epochs 3");
+  INFO(again.output);
+  REQUIRE(again.code == 0);
+  CHECK(count_of(again.output, ": reused ") == 0);
+  CHECK(bytes_of(q + "eval.csv") == q_csv);
+  CHECK(bytes_of(c + "eval.csv") == c_csv);
   fs::remove_all(out);
 }
 

@@ -14,6 +14,7 @@
 #include "core/io/json.h"
 #include "geometry/connected_components.h"
 #include "core/io/file_bytes.h"
+#include "tools/experiment/eval_record.h"
 #include "tools/render/comparison.h"
 #include "tools/train/evaluate.h"
 #include "tools/render/png.h"
@@ -284,23 +285,37 @@ int run_table1(const ExperimentOptions& o) {
   std::vector<RowResult> results;
   for (const ExperimentRow* row : rows) {
     const fs::path run = out / "rows" / row->id;
-    TrainedModel t = load_trained((run / "last.safetensors").string());
+    const std::string checkpoint = (run / "last.safetensors").string();
+    TrainedModel t = load_trained(checkpoint);
     RowResult r{row, format_loss_weights(t.config.weights), t.config.calibration, training_seconds(run),
                 epochs_logged(run), {}, {}};
     for (size_t b = 0; b < blocks.size(); ++b) {
       check_vertices_for_k(tests[b], blocks[b][0].V.rows(), t.config.model.k);
-      std::vector<ShapeMetrics> metrics;
-      Progress bar(int64_t(blocks[b].size()), "shapes");
-      for (size_t s = 0; s < blocks[b].size(); ++s) {
-        const Reconstruction rec = reconstruct(*t.model, blocks[b][s].V);
-        metrics.push_back(evaluate_shape(blocks[b][s], rec, EvalOptions{uint64_t(s), o.sharp_angle}));
-        if (b == 0 && std::find(picks.begin(), picks.end(), s) != picks.end()) r.figure.push_back(rec);
-        bar.update(int64_t(s + 1), row->id + " on " + block_names[b], std::max<int64_t>(1, int64_t(blocks[b].size()) / 4));
+      const fs::path dir = run / ("eval_" + block_names[b]);
+      const EvalOptions eval{0, o.sharp_angle};
+      const Json inputs = evaluation_inputs(checkpoint, tests[b], blocks[b], eval.sharp_angle_deg, eval.sharp_spacing,
+                                            t.config.model.points);
+      if (evaluation_is_current(dir.string(), inputs)) {
+        std::fprintf(stderr, "table1: %s on %s: reused %s (%s; checkpoint, test shapes and settings unchanged)\n",
+                     row->id.c_str(), block_names[b].c_str(), dir.c_str(), checkpoint_position(inputs).c_str());
+        if (b == 0)
+          for (size_t s : picks) r.figure.push_back(reconstruct(*t.model, blocks[0][s].V));
+      } else {
+        std::vector<ShapeMetrics> metrics;
+        Progress bar(int64_t(blocks[b].size()), "shapes");
+        for (size_t s = 0; s < blocks[b].size(); ++s) {
+          const Reconstruction rec = reconstruct(*t.model, blocks[b][s].V);
+          metrics.push_back(evaluate_shape(blocks[b][s], rec, EvalOptions{uint64_t(s), o.sharp_angle}));
+          if (b == 0 && std::find(picks.begin(), picks.end(), s) != picks.end()) r.figure.push_back(rec);
+          bar.update(int64_t(s + 1), row->id + " on " + block_names[b], std::max<int64_t>(1, int64_t(blocks[b].size()) / 4));
+        }
+        bar.finish("evaluated " + row->id + " on " + block_names[b] + " (" + checkpoint_position(inputs) + ")");
+        write_evaluation(metrics, dir.string(), "qloss experiment table1: " + row->label + " on " + tests[b] + " (test)", eval);
+        write_evaluation_record(dir.string(), inputs);
       }
-      bar.finish("evaluated " + row->id + " on " + block_names[b]);
-      write_evaluation(metrics, (run / ("eval_" + block_names[b])).string(),
-                       "qloss experiment table1: " + row->label + " on " + tests[b] + " (test)", EvalOptions{0, o.sharp_angle});
-      r.blocks.push_back(std::move(metrics));
+      // The table is eval.csv's, as written, whether evaluated now or before: a rerun gives its bytes.
+      const std::string csv = (dir / "eval.csv").string();
+      r.blocks.push_back(parse_evaluation(read_file_bytes(csv), csv));
     }
     results.push_back(std::move(r));
   }

@@ -8,7 +8,9 @@
 // OUT/experiment.json   the settings (a rerun must give the same ones, except --epochs, --rows, --threads)
 // OUT/rows/<id>/        one ordinary `qloss train` run folder per row (config.json, metrics.csv,
 //                       last.safetensors, ...), so a row can be evaluated, reconstructed or resumed alone
-// OUT/rows/<id>/eval_<block>/  eval.csv and eval.md of the row's final model on each test block
+// OUT/rows/<id>/eval_<block>/  eval.csv and eval.md of the row's final model on each test block, and
+//                       source.json: what they were computed from (eval_record.h), so that a rerun
+//                       reuses them while the checkpoint, the test shapes and the settings are the same
 // OUT/table1.md, table1.csv    the table; OUT/table1.png the figure (the same 4 test shapes, the input
 //                       mesh, then each row's reconstruction as AtlasNet patch meshes); OUT/table1_sharp.png
 //                       the first of them: its sharp-edge samples recalled / missed by each row
@@ -23,7 +25,9 @@
 // row's config.json ("loss", "calibration").
 //
 // Killing the command and running it again continues: finished rows are kept, an interrupted row
-// resumes bit-identically (qloss train --resume), evaluation and table are redone from the checkpoints.
+// resumes bit-identically (qloss train --resume), a row whose checkpoint changed is evaluated again
+// (the others' evaluations are reused, one line each says so), and the table and figures are redone:
+// the table from the eval.csv files as written, so a rerun gives the same table.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -63,7 +67,8 @@ std::vector<ExperimentRow> table1_rows(double lr, double lr_quadric);
 // or repeated id.
 std::vector<ExperimentRow> select_rows(const ExperimentOptions& o);
 
-// Trains what is missing, evaluates every row on every block, writes the table and the figure.
+// Trains what is missing, evaluates every row on every block (or reuses the evaluation), writes the
+// table and the figures.
 // Returns 0, or 130 when a row was interrupted (its checkpoint is saved; run again to continue).
 int run_table1(const ExperimentOptions& o);
 
