@@ -68,15 +68,19 @@ Image downsample(const Image& image, int factor) {
               "downsample: a ", image.width, " by ", image.height, " picture is not a multiple of ", factor);
   Image out(image.width / factor, image.height / factor);
   const int n = factor * factor;
-  for (int y = 0; y < out.height; ++y)
-    for (int x = 0; x < out.width; ++x)
-      for (int c = 0; c < 3; ++c) {
-        int sum = 0;
-        for (int j = 0; j < factor; ++j)
-          for (int i = 0; i < factor; ++i)
-            sum += image.rgb[(size_t(y * factor + j) * size_t(image.width) + size_t(x * factor + i)) * 3 + c];
-        out.rgb[(size_t(y) * size_t(out.width) + size_t(x)) * 3 + c] = uint8_t((sum + n / 2) / n);
-      }
+  const size_t row = 3 * size_t(image.width), out_row = 3 * size_t(out.width);
+  std::vector<int> sum(out_row);  // one output row's sums, a source row at a time
+  for (int y = 0; y < out.height; ++y) {
+    std::fill(sum.begin(), sum.end(), 0);
+    for (int j = 0; j < factor; ++j) {
+      const uint8_t* src = image.rgb.data() + size_t(y * factor + j) * row;
+      for (size_t x = 0; x < size_t(out.width); ++x)
+        for (size_t i = 0; i < size_t(factor); ++i)
+          for (size_t c = 0; c < 3; ++c) sum[3 * x + c] += src[3 * (x * size_t(factor) + i) + c];
+    }
+    uint8_t* dst = out.rgb.data() + size_t(y) * out_row;
+    for (size_t k = 0; k < out_row; ++k) dst[k] = uint8_t((sum[k] + n / 2) / n);
+  }
   return out;
 }
 

@@ -72,6 +72,29 @@ void pixel_range(double a, double b, int n, int& lo, int& hi) {
   hi = int(std::clamp(std::ceil(b - 0.5), -1.0, double(n - 1)));
 }
 
+// Columns [lo, hi] within [x0, x1] whose pixel centres on the line y = yc may lie in triangle p:
+// the x extent of the triangle within yc +- 1e-6, widened by a pixel, so that it holds every pixel
+// the edge test accepts (whose rounding is far smaller) and a sliver costs its length, not its box.
+void chord_range(const ScreenPoint (&p)[3], double yc, int x0, int x1, int& lo, int& hi) {
+  constexpr double kBand = 1e-6;
+  double l = std::numeric_limits<double>::infinity(), r = -l;
+  for (int i = 0; i < 3; ++i) {
+    const ScreenPoint &a = p[i], &b = p[(i + 1) % 3];
+    if (std::abs(a.y - yc) <= kBand) l = std::min(l, a.x), r = std::max(r, a.x);
+    for (const double h : {yc - kBand, yc + kBand})
+      if ((a.y < h) != (b.y < h)) {
+        const double x = a.x + (h - a.y) / (b.y - a.y) * (b.x - a.x);
+        l = std::min(l, x), r = std::max(r, x);
+      }
+  }
+  if (!(l <= r)) {
+    lo = 1, hi = 0;
+    return;
+  }
+  pixel_range(l - 1.0, r + 1.0, x1 + 1, lo, hi);
+  lo = std::max(lo, x0);
+}
+
 }  // namespace
 
 void render_mesh(const MatrixX3d& V, const MatrixX3i& F, const View& view, Canvas& canvas, Rgb colour,
@@ -105,12 +128,15 @@ void render_mesh(const MatrixX3d& V, const MatrixX3i& F, const View& view, Canva
     int x0, x1, y0, y1;
     pixel_range(std::min({p[0].x, p[1].x, p[2].x}), std::max({p[0].x, p[1].x, p[2].x}), W, x0, x1);
     pixel_range(std::min({p[0].y, p[1].y, p[2].y}), std::max({p[0].y, p[1].y, p[2].y}), H, y0, y1);
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
+    for (int y = y0; y <= y1; ++y) {
+      int xa, xb;
+      chord_range(p, y + 0.5, x0, x1, xa, xb);
+      for (int x = xa; x <= xb; ++x) {
         const double l0 = edge(0, x + 0.5, y + 0.5), l1 = edge(1, x + 0.5, y + 0.5), l2 = edge(2, x + 0.5, y + 0.5);
         if (l0 < 0.0 || l1 < 0.0 || l2 < 0.0) continue;
         plot(canvas, x, y, l0 * p[0].depth + l1 * p[1].depth + l2 * p[2].depth, lit);
       }
+    }
   }
 }
 
