@@ -3,12 +3,12 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "core/error.h"
 #include "core/io/atomic_file.h"
 #include "core/io/crc32.h"
 #include "core/io/file_bytes.h"
-#include "core/io/safetensors.h"
 
 namespace qloss {
 
@@ -45,21 +45,48 @@ std::string record_text(const Json& inputs, const std::string& eval_csv) {
   return to_json(j, 2) + "\n";
 }
 
+// The "__metadata__" object of a safetensors file's header (core/io/safetensors.h), read alone.
+Json safetensors_metadata(const std::string& path, int64_t& file_size) {
+  std::error_code ec;
+  file_size = int64_t(fs::file_size(path, ec));
+  QLOSS_CHECK(!ec, path, ": cannot be read (", ec.message(), ")");
+  std::ifstream in(path, std::ios::binary);
+  unsigned char n8[8] = {};
+  in.read(reinterpret_cast<char*>(n8), 8);
+  QLOSS_CHECK(in.good(), path, ": shorter than the 8 bytes of a safetensors header length");
+  uint64_t n = 0;
+  for (int i = 7; i >= 0; --i) n = n << 8 | n8[i];
+  QLOSS_CHECK(n <= uint64_t(file_size) - 8, path, ": byte 0: a header of ", n, " bytes in a file of ", file_size);
+  std::string header(size_t(n), '\0');
+  in.read(header.data(), std::streamsize(n));
+  QLOSS_CHECK(in.good(), path, ": the header cannot be read");
+  const Json h = parse_json(header, path + " header", 8);
+  const Json* meta = h.find("__metadata__");
+  QLOSS_CHECK(meta && meta->is_object(), path, ": no __metadata__ in the header (not a checkpoint of qloss train?)");
+  return *meta;
+}
+
 }  // namespace
 
 Json evaluation_inputs(const std::string& checkpoint, const std::string& block_dir, const std::vector<Sample>& shapes,
                        double sharp_angle_deg, double sharp_spacing, int64_t points) {
-  const std::string bytes = read_file_bytes(checkpoint);
-  const std::map<std::string, std::string> meta = parse_safetensors(bytes, checkpoint).metadata;
+  int64_t size = 0;
+  const Json meta = safetensors_metadata(checkpoint, size);
   Json ck = Json::object();
   ck.set("file", Json::string(fs::path(checkpoint).filename().string()));  // the folder may move
   for (const char* key : {"epoch", "global_step"}) {
-    const auto it = meta.find(key);
-    QLOSS_CHECK(it != meta.end(), checkpoint, ": no '", key, "' in the metadata (not a checkpoint of qloss train?)");
-    ck.set(key, Json::string(it->second));
+    const Json* v = meta.find(key);
+    QLOSS_CHECK(v && v->is_string(), checkpoint, ": no '", key, "' in the metadata (not a checkpoint of qloss train?)");
+    ck.set(key, *v);
   }
-  const Json id = identity(bytes);
-  for (const auto& [key, value] : id.as_object()) ck.set(key, value);
+  ck.set("bytes", Json::integer(size));
+  // The CRC-32 the file carries (over its header and data; checked when the model was loaded), or
+  // for a file without one the CRC-32 of its bytes.
+  const Json* stored = meta.find("qloss.checksum");
+  if (stored && stored->is_string())
+    ck.set("qloss.checksum", *stored);
+  else
+    ck.set("crc32", identity(read_file_bytes(checkpoint)).at("crc32"));
   char crc[16];
   std::snprintf(crc, sizeof crc, "%08x", shapes_crc(shapes));
   Json block = Json::object();

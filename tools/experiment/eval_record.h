@@ -2,8 +2,10 @@
 // `qloss experiment table1` with nothing retrained reuses it instead of evaluating again.
 //
 // rows/<id>/eval_<block>/source.json, written after eval.csv and eval.md, records:
-//   checkpoint   the file evaluated (its name, size and the CRC-32 of all its bytes) and its metadata's
-//                epoch and global_step (tools/train/trainer.cpp's save)
+//   checkpoint   the file evaluated: its name, size, metadata epoch and global_step (tools/train/
+//                trainer.cpp's save) and the CRC-32 of its header and data that it carries
+//                (qloss.checksum, core/io/safetensors.h; verified whenever the model is loaded), or for
+//                a file without one the CRC-32 of its bytes
 //   block        the test folder, its number of shapes and the CRC-32 of the shapes as loaded
 //                (names, V and F in order: each shape's index is also its evaluation seed)
 //   settings     what else changes the numbers: the sharp-edge angle and spacing, the model's
@@ -23,8 +25,8 @@
 
 namespace qloss {
 
-// The inputs of one evaluation: the checkpoint file (read whole here), the block folder and its
-// loaded shapes, and the settings.
+// The inputs of one evaluation: the checkpoint file (its header read here; load the model from it
+// first, which verifies the checksum), the block folder and its loaded shapes, and the settings.
 Json evaluation_inputs(const std::string& checkpoint, const std::string& block_dir, const std::vector<Sample>& shapes,
                        double sharp_angle_deg, double sharp_spacing, int64_t points);
 
