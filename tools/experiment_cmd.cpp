@@ -54,11 +54,12 @@ static const char* kExperimentHelp =
     "per row: qloss eval, reconstruct and train --resume work on it), rows/<id>/eval_<block>/ (eval.md,\n"
     "eval.csv of the row's final model, and source.json: the checkpoint, test shapes and settings they\n"
     "come from; a rerun reuses them while these are the same and says so), table1.md and table1.csv (the\n"
-    "eval.csv values summarised: CD x10^3 and Metro x10, median and max,\n"
-    "and sharp-edge / corner recall, per block and row), table1.png (4 test shapes of the first block: input\n"
-    "mesh, then each row's patch meshes), table1_sharp.png (the first of them: its sharp-edge samples green\n"
-    "where a row's reconstruction comes within 1 %% of the diagonal, red where not). Ctrl-C or a kill\n"
-    "stops the running row at a checkpoint; the same command continues it bit-identically and keeps\n"
+    "eval.csv values summarised: CD x10^3 and Metro x10, median and max, and sharp-edge / corner recall,\n"
+    "per block and row), table1.png (a grid: a column per test shape, 4 of the first block; a row of\n"
+    "input meshes, then a row per network: its patch meshes with its CD and Metro on that shape),\n"
+    "table1_sharp.png (the same grid without the input row: each input mesh with its sharp-edge samples\n"
+    "green where the row's reconstruction comes within 1 %% of the diagonal, red where not). Ctrl-C or a\n"
+    "kill stops the running row at a checkpoint; the same command continues it bit-identically and keeps\n"
     "finished rows.\n";
 
 static int experiment_command(int argc, char** argv) {

@@ -1,6 +1,6 @@
 // test_experiment.cpp: `qloss experiment table1 --quick` end to end — the files it writes, rows that
-// differ, the calibration recorded, evaluations reused only while their record holds, and an
-// interrupted experiment continued to the same bytes.
+// differ, the calibration recorded, the figures' sizes, evaluations reused only while their record
+// holds, and an interrupted experiment continued to the same bytes.
 #include <doctest/doctest.h>
 
 #include <sys/stat.h>
@@ -12,6 +12,7 @@
 #include "tests/test_util.h"
 #include "tests/tools/run_qloss.h"
 #include "tools/experiment/experiment.h"
+#include "tools/render/figure_grid.h"
 #include "tools/train/trainer.h"
 
 namespace qloss::test {
@@ -30,6 +31,16 @@ static int count_of(const std::string& text, const std::string& part) {
   return n;
 }
 
+// A PNG's width and height, from its IHDR chunk.
+static std::pair<int, int> png_size(const std::string& path) {
+  const std::string b = bytes_of(path);
+  REQUIRE(b.size() > 24);
+  auto be32 = [&](size_t at) {
+    return int(uint8_t(b[at])) << 24 | int(uint8_t(b[at + 1])) << 16 | int(uint8_t(b[at + 2])) << 8 | int(uint8_t(b[at + 3]));
+  };
+  return {be32(16), be32(20)};
+}
+
 // A file's inode and modification time: a file written again (atomically: a new inode) differs.
 static std::string stamp(const std::string& path) {
   struct stat st {};
@@ -45,6 +56,11 @@ TEST_CASE("experiment table1 --quick: every row is trained and evaluated and tab
   const std::vector<ExperimentRow> rows = table1_rows(1e-3, 1e-4);
   REQUIRE(rows.size() == 9);  // the paper's 7, and the two quadric rows again at lr 1e-3
   for (const char* f : {"table1.md", "table1.csv", "table1.png", "experiment.json"}) CHECK(fs::exists(out + "/" + f));
+  // The figures: 4 test shapes by the input row and the 9 rows, and by the 9 rows.
+  const int width = kFigureLabelWidth + 4 * kFigureCellWidth;
+  CHECK(width <= 2400);
+  CHECK(png_size(out + "/table1.png") == std::pair{width, kFigureHeader + 10 * kFigureCellHeight});
+  CHECK(png_size(out + "/table1_sharp.png") == std::pair{width, kFigureHeader + 9 * kFigureCellHeight});
   const std::string csv = bytes_of(out + "/table1.csv");
   CHECK(count_lines(csv) == 1 + int(rows.size()));  // header, one block of 9 rows
   const std::string md = bytes_of(out + "/table1.md");

@@ -15,7 +15,7 @@
 #include "geometry/connected_components.h"
 #include "core/io/file_bytes.h"
 #include "tools/experiment/eval_record.h"
-#include "tools/render/comparison.h"
+#include "tools/render/figure_grid.h"
 #include "tools/train/evaluate.h"
 #include "tools/render/png.h"
 #include "tools/render/sharp_picture.h"
@@ -173,12 +173,52 @@ std::vector<size_t> figure_shapes(size_t n) {
   return picks;
 }
 
-GridRow patch_row(const std::string& label, const Reconstruction& r) {
+// A reconstruction's AtlasNet patch meshes, each patch (connected component) in its patch_colour.
+GridRow patch_meshes(const Reconstruction& r) {
   Eigen::VectorXi component;
   connected_components(r.patch_F, component);
-  GridRow g{label, r.patch_V, r.patch_F, {}, {}};
+  GridRow g{"", r.patch_V, r.patch_F, {}, {}};
   for (Eigen::Index f = 0; f < component.size(); ++f) g.colours.push_back(patch_colour(component[f]));
   return g;
+}
+
+std::string caption_number(double x) { return std::isnan(x) ? "n/a" : number_text(x, "%.3g"); }
+
+// table1.png: the input row, then a row per table row; a column per figure shape (shapes[picks[k]]):
+// the row's patch meshes, captioned with its Chamfer x10^3 and Metro x10 on that shape.
+// table1_sharp.png: a row per table row, the same columns: the input mesh with its sharp-edge
+// samples, green where the row's reconstruction comes within 1 % of the diagonal, red where not.
+void write_figures(const fs::path& out, const std::vector<Sample>& shapes, const std::vector<size_t>& picks,
+                   const std::vector<RowResult>& results, double sharp_angle) {
+  constexpr Rgb kInput{176, 196, 222}, kBackdrop{222, 226, 232}, kText{20, 20, 20};
+  FigureGrid figure{.row_labels = {"input"}, .column_labels = {}, .cells = {}, .view = standard_views()[0],
+                    .legend = {{"CD x10^3", kText}, {"Metro x10", kText}}};
+  for (size_t s : picks) {
+    figure.column_labels.push_back(shapes[s].name);
+    figure.cells.push_back({{{"", shapes[s].V, shapes[s].F, kInput, {}}}, std::to_string(shapes[s].F.rows()) + " faces"});
+  }
+  FigureGrid sharp{.row_labels = {}, .column_labels = figure.column_labels, .cells = {}, .view = figure.view,
+                   .legend = {{"within 1%", kRecalled}, {"missed", kMissed}}};
+  for (const RowResult& r : results) {
+    figure.row_labels.push_back(r.row->label);
+    sharp.row_labels.push_back(r.row->label);
+    for (size_t k = 0; k < picks.size(); ++k) {
+      const ShapeMetrics& m = r.blocks[0][picks[k]];
+      figure.cells.push_back(
+          {{patch_meshes(r.figure[k])}, "CD " + caption_number(m.chamfer_x1e3) + "  Metro " + caption_number(m.metro_x10)});
+      const Sample& s = shapes[picks[k]];
+      Eigen::Index recalled = 0, samples = 0;
+      GridRow edges = sharp_recall_samples({.V = s.V, .F = s.F, .recon = r.figure[k].points, .angle_deg = sharp_angle},
+                                           &recalled, &samples);
+      const std::string caption =
+          samples == 0 ? "no sharp edges"
+                       : number_text(100.0 * double(recalled) / double(samples), "%.0f") + "% of " +
+                             std::to_string(samples) + " edge samples";
+      sharp.cells.push_back({{{"", s.V, s.F, kBackdrop, {}}, std::move(edges)}, caption});
+    }
+  }
+  write_png((out / "table1.png").string(), render_figure_grid(figure));
+  write_png((out / "table1_sharp.png").string(), render_figure_grid(sharp));
 }
 
 }  // namespace
@@ -362,30 +402,7 @@ int run_table1(const ExperimentOptions& o) {
   write_file_atomically((out / "table1.csv").string(), csv);
   write_file_atomically((out / "table1.md").string(), md.str());
 
-  // table1.png: a column per figure shape: its input mesh, then each row's patch meshes.
-  const View view = standard_views()[0];
-  std::vector<Image> columns;
-  for (size_t k = 0; k < picks.size(); ++k) {
-    const Sample& s = blocks[0][picks[k]];
-    std::vector<GridRow> grid{{s.name, s.V, s.F, {176, 196, 222}, {}}};
-    for (const RowResult& r : results) grid.push_back(patch_row(r.row->label, r.figure[k]));
-    columns.push_back(render_grid(grid, {view}, ""));
-  }
-  Image figure(columns[0].width * int(columns.size()), columns[0].height);
-  for (size_t k = 0; k < columns.size(); ++k) blit(figure, columns[k], columns[0].width * int(k), 0);
-  write_png((out / "table1.png").string(), figure);
-
-  // table1_sharp.png: the first figure shape's sharp-edge samples, recalled (green) or missed (red)
-  // at 1 %, beside each row's reconstruction; one column per row.
-  std::vector<Image> sharp_columns;
-  const Sample& first = blocks[0][picks[0]];
-  for (const RowResult& r : results)
-    sharp_columns.push_back(render_sharp_recall({.V = first.V, .F = first.F, .recon = r.figure[0].points,
-                                                 .recon_patch = r.figure[0].patch, .angle_deg = o.sharp_angle,
-                                                 .title = r.row->label}));
-  Image sharp(sharp_columns[0].width * int(sharp_columns.size()), sharp_columns[0].height);
-  for (size_t k = 0; k < sharp_columns.size(); ++k) blit(sharp, sharp_columns[k], sharp_columns[0].width * int(k), 0);
-  write_png((out / "table1_sharp.png").string(), sharp);
+  write_figures(out, blocks[0], picks, results, o.sharp_angle);
   std::printf("%s\n%s\n%s\n%s\n", (out / "table1.md").c_str(), (out / "table1.csv").c_str(), (out / "table1.png").c_str(),
               (out / "table1_sharp.png").c_str());
   return 0;

@@ -11,9 +11,14 @@
 // OUT/rows/<id>/eval_<block>/  eval.csv and eval.md of the row's final model on each test block, and
 //                       source.json: what they were computed from (eval_record.h), so that a rerun
 //                       reuses them while the checkpoint, the test shapes and the settings are the same
-// OUT/table1.md, table1.csv    the table; OUT/table1.png the figure (the same 4 test shapes, the input
-//                       mesh, then each row's reconstruction as AtlasNet patch meshes); OUT/table1_sharp.png
-//                       the first of them: its sharp-edge samples recalled / missed by each row
+// OUT/table1.md, table1.csv    the table
+// OUT/table1.png        a grid (tools/render/figure_grid.h): a column per figure shape (4 test shapes
+//                       spread over the first block), a row for the input meshes, then a row per table
+//                       row: its reconstruction as AtlasNet patch meshes, captioned with its CD x10^3 and
+//                       Metro x10 on that shape; one scale per column. 2330 pixels wide, 420 per row
+// OUT/table1_sharp.png  the same columns, a row per table row: the input mesh with its sharp-edge
+//                       samples, green where the row's reconstruction comes within 1 % of the diagonal,
+//                       red where not, captioned with the green share
 //
 // The normal loss uses the paper code's vertex normals (normalised mean of the unit face normals,
 // geometry/normals.h NormalWeighting::Uniform) unless --normals area.
