@@ -5,5 +5,6 @@ add_library(qloss_experiment STATIC
   summary_data.cpp
   summary.cpp
   summary_paired.cpp
+  eval_record.cpp
 )
 target_link_libraries(qloss_experiment PUBLIC qloss_train qloss_render)

@@ -14,7 +14,8 @@
 #include "core/io/json.h"
 #include "geometry/connected_components.h"
 #include "core/io/file_bytes.h"
-#include "tools/render/comparison.h"
+#include "tools/experiment/eval_record.h"
+#include "tools/render/figure_grid.h"
 #include "tools/train/evaluate.h"
 #include "tools/render/png.h"
 #include "tools/render/sharp_picture.h"
@@ -173,12 +174,52 @@ std::vector<size_t> figure_shapes(size_t n) {
   return picks;
 }
 
-GridRow patch_row(const std::string& label, const Reconstruction& r) {
+// A reconstruction's AtlasNet patch meshes, each patch (connected component) in its patch_colour.
+GridRow patch_meshes(const Reconstruction& r) {
   Eigen::VectorXi component;
   connected_components(r.patch_F, component);
-  GridRow g{label, r.patch_V, r.patch_F, {}, {}};
+  GridRow g{"", r.patch_V, r.patch_F, {}, {}};
   for (Eigen::Index f = 0; f < component.size(); ++f) g.colours.push_back(patch_colour(component[f]));
   return g;
+}
+
+std::string caption_number(double x) { return std::isnan(x) ? "n/a" : number_text(x, "%.3g"); }
+
+// table1.png: the input row, then a row per table row; a column per figure shape (shapes[picks[k]]):
+// the row's patch meshes, captioned with its Chamfer x10^3 and Metro x10 on that shape.
+// table1_sharp.png: a row per table row, the same columns: the input mesh with its sharp-edge
+// samples, green where the row's reconstruction comes within 1 % of the diagonal, red where not.
+void write_figures(const fs::path& out, const std::vector<Sample>& shapes, const std::vector<size_t>& picks,
+                   const std::vector<RowResult>& results, double sharp_angle) {
+  constexpr Rgb kInput{176, 196, 222}, kBackdrop{222, 226, 232}, kText{20, 20, 20};
+  FigureGrid figure{.row_labels = {"input"}, .column_labels = {}, .cells = {}, .view = standard_views()[0],
+                    .legend = {{"CD x10^3", kText}, {"Metro x10", kText}}};
+  for (size_t s : picks) {
+    figure.column_labels.push_back(shapes[s].name);
+    figure.cells.push_back({{{"", shapes[s].V, shapes[s].F, kInput, {}}}, std::to_string(shapes[s].F.rows()) + " faces"});
+  }
+  FigureGrid sharp{.row_labels = {}, .column_labels = figure.column_labels, .cells = {}, .view = figure.view,
+                   .legend = {{"within 1%", kRecalled}, {"missed", kMissed}}};
+  for (const RowResult& r : results) {
+    figure.row_labels.push_back(r.row->label);
+    sharp.row_labels.push_back(r.row->label);
+    for (size_t k = 0; k < picks.size(); ++k) {
+      const ShapeMetrics& m = r.blocks[0][picks[k]];
+      figure.cells.push_back(
+          {{patch_meshes(r.figure[k])}, "CD " + caption_number(m.chamfer_x1e3) + "  Metro " + caption_number(m.metro_x10)});
+      const Sample& s = shapes[picks[k]];
+      Eigen::Index recalled = 0, samples = 0;
+      GridRow edges = sharp_recall_samples({.V = s.V, .F = s.F, .recon = r.figure[k].points, .angle_deg = sharp_angle},
+                                           &recalled, &samples);
+      const std::string caption =
+          samples == 0 ? "no sharp edges"
+                       : number_text(100.0 * double(recalled) / double(samples), "%.0f") + "% of " +
+                             std::to_string(samples) + " edge samples";
+      sharp.cells.push_back({{{"", s.V, s.F, kBackdrop, {}}, std::move(edges)}, caption});
+    }
+  }
+  write_png((out / "table1.png").string(), render_figure_grid(figure));
+  write_png((out / "table1_sharp.png").string(), render_figure_grid(sharp));
 }
 
 }  // namespace
@@ -285,23 +326,37 @@ int run_table1(const ExperimentOptions& o) {
   std::vector<RowResult> results;
   for (const ExperimentRow* row : rows) {
     const fs::path run = out / "rows" / row->id;
-    TrainedModel t = load_trained((run / "last.safetensors").string());
+    const std::string checkpoint = (run / "last.safetensors").string();
+    TrainedModel t = load_trained(checkpoint);
     RowResult r{row, format_loss_weights(t.config.weights), t.config.calibration, training_seconds(run),
                 epochs_logged(run), {}, {}};
     for (size_t b = 0; b < blocks.size(); ++b) {
       check_vertices_for_k(tests[b], blocks[b][0].V.rows(), t.config.model.k);
-      std::vector<ShapeMetrics> metrics;
-      Progress bar(int64_t(blocks[b].size()), "shapes");
-      for (size_t s = 0; s < blocks[b].size(); ++s) {
-        const Reconstruction rec = reconstruct(*t.model, blocks[b][s].V);
-        metrics.push_back(evaluate_shape(blocks[b][s], rec, EvalOptions{uint64_t(s), o.sharp_angle}));
-        if (b == 0 && std::find(picks.begin(), picks.end(), s) != picks.end()) r.figure.push_back(rec);
-        bar.update(int64_t(s + 1), row->id + " on " + block_names[b], std::max<int64_t>(1, int64_t(blocks[b].size()) / 4));
+      const fs::path dir = run / ("eval_" + block_names[b]);
+      const EvalOptions eval{0, o.sharp_angle};
+      const Json inputs = evaluation_inputs(checkpoint, tests[b], blocks[b], eval.sharp_angle_deg, eval.sharp_spacing,
+                                            t.config.model.points);
+      if (evaluation_is_current(dir.string(), inputs)) {
+        std::fprintf(stderr, "table1: %s on %s: reused %s (%s; checkpoint, test shapes and settings unchanged)\n",
+                     row->id.c_str(), block_names[b].c_str(), dir.c_str(), checkpoint_position(inputs).c_str());
+        if (b == 0)
+          for (size_t s : picks) r.figure.push_back(reconstruct(*t.model, blocks[0][s].V));
+      } else {
+        std::vector<ShapeMetrics> metrics;
+        Progress bar(int64_t(blocks[b].size()), "shapes");
+        for (size_t s = 0; s < blocks[b].size(); ++s) {
+          const Reconstruction rec = reconstruct(*t.model, blocks[b][s].V);
+          metrics.push_back(evaluate_shape(blocks[b][s], rec, EvalOptions{uint64_t(s), o.sharp_angle}));
+          if (b == 0 && std::find(picks.begin(), picks.end(), s) != picks.end()) r.figure.push_back(rec);
+          bar.update(int64_t(s + 1), row->id + " on " + block_names[b], std::max<int64_t>(1, int64_t(blocks[b].size()) / 4));
+        }
+        bar.finish("evaluated " + row->id + " on " + block_names[b] + " (" + checkpoint_position(inputs) + ")");
+        write_evaluation(metrics, dir.string(), "qloss experiment table1: " + row->label + " on " + tests[b] + " (test)", eval);
+        write_evaluation_record(dir.string(), inputs);
       }
-      bar.finish("evaluated " + row->id + " on " + block_names[b]);
-      write_evaluation(metrics, (run / ("eval_" + block_names[b])).string(),
-                       "qloss experiment table1: " + row->label + " on " + tests[b] + " (test)", EvalOptions{0, o.sharp_angle});
-      r.blocks.push_back(std::move(metrics));
+      // The table is eval.csv's, as written, whether evaluated now or before: a rerun gives its bytes.
+      const std::string csv = (dir / "eval.csv").string();
+      r.blocks.push_back(parse_evaluation(read_file_bytes(csv), csv));
     }
     results.push_back(std::move(r));
   }
@@ -348,30 +403,7 @@ int run_table1(const ExperimentOptions& o) {
   write_file_atomically((out / "table1.csv").string(), csv);
   write_file_atomically((out / "table1.md").string(), md.str());
 
-  // table1.png: a column per figure shape: its input mesh, then each row's patch meshes.
-  const View view = standard_views()[0];
-  std::vector<Image> columns;
-  for (size_t k = 0; k < picks.size(); ++k) {
-    const Sample& s = blocks[0][picks[k]];
-    std::vector<GridRow> grid{{s.name, s.V, s.F, {176, 196, 222}, {}}};
-    for (const RowResult& r : results) grid.push_back(patch_row(r.row->label, r.figure[k]));
-    columns.push_back(render_grid(grid, {view}, ""));
-  }
-  Image figure(columns[0].width * int(columns.size()), columns[0].height);
-  for (size_t k = 0; k < columns.size(); ++k) blit(figure, columns[k], columns[0].width * int(k), 0);
-  write_png((out / "table1.png").string(), figure);
-
-  // table1_sharp.png: the first figure shape's sharp-edge samples, recalled (green) or missed (red)
-  // at 1 %, beside each row's reconstruction; one column per row.
-  std::vector<Image> sharp_columns;
-  const Sample& first = blocks[0][picks[0]];
-  for (const RowResult& r : results)
-    sharp_columns.push_back(render_sharp_recall({.V = first.V, .F = first.F, .recon = r.figure[0].points,
-                                                 .recon_patch = r.figure[0].patch, .angle_deg = o.sharp_angle,
-                                                 .title = r.row->label}));
-  Image sharp(sharp_columns[0].width * int(sharp_columns.size()), sharp_columns[0].height);
-  for (size_t k = 0; k < sharp_columns.size(); ++k) blit(sharp, sharp_columns[k], sharp_columns[0].width * int(k), 0);
-  write_png((out / "table1_sharp.png").string(), sharp);
+  write_figures(out, blocks[0], picks, results, o.sharp_angle);
   std::printf("%s\n%s\n%s\n%s\n", (out / "table1.md").c_str(), (out / "table1.csv").c_str(), (out / "table1.png").c_str(),
               (out / "table1_sharp.png").c_str());
   return 0;
