@@ -55,7 +55,7 @@ struct ShapeMetrics {
   double annotated_recall_1pct = 0, annotated_recall_2pct = 0, annotated_distance_mean = 0;
   double annotated_near_detector_1pct = 0, detector_near_annotated_1pct = 0;
   int64_t annotated_segments = 0;
-  std::string annotation_note;  // set by the caller, for eval.md: why a features file was not used
+  std::string annotation_note{};  // set by the caller, for eval.md: why a features file was not used
 };
 
 struct EvalOptions {
