@@ -4,13 +4,16 @@
 # 12 kinds, data/README.md), train the lite model with Chamfer + quadric loss, evaluate its final
 # model on the test split with the paper's metrics, render pictures, write a Markdown report, and
 # print the evaluation's summary table (Chamfer x10^3 and Metro x10 median / max, as the paper's
-# Table 1), the time of every step and the report's path. About 10 minutes on 2 cores.
+# Table 1), the time of every step and the report's path. About 10 minutes, on any machine: the
+# training gets what is left of 9.5 minutes after the packages, the build and the prep
+# (qloss train --time-budget), less 30 s for evaluation and pictures, and prints the epochs it chose.
 #
 # The recipe (README, "The demo's recipe", says why): 256 parts (232 to train, 24 to test), the
 # lite preset with the encoder seeing 512 of each shape's 2500 points (--encoder-points 512: the
 # kNN graph costs N^2), batch 16, Adam at lr 3e-3 multiplied by 0.3 for the last fifth of the
-# epochs, BatchNorm statistics recomputed for each epoch's weights (--bn-stats recompute).
-#   QLOSS_DEMO_EPOCHS=E   epochs to train (default 60)
+# epochs (--lr-step 80%), BatchNorm statistics recomputed for each epoch's weights (--bn-stats recompute).
+#   QLOSS_DEMO_MINUTES=M  the whole demo's time (default 9.5); training gets what is left of it
+#   QLOSS_DEMO_EPOCHS=E   train exactly E epochs instead (no time budget)
 #   QLOSS_DEMO_PARTS=N    parts to generate (default 256)
 #   QLOSS_DEMO_DIR=dir    where everything goes (default runs/demo); a finished step is not redone,
 #                         an interrupted training continues where it stopped
@@ -25,10 +28,10 @@ source tools/install_deps.sh
 qloss_install_deps
 took packages $t
 
-epochs=${QLOSS_DEMO_EPOCHS:-60}
+epochs=${QLOSS_DEMO_EPOCHS:-}
+minutes=${QLOSS_DEMO_MINUTES:-9.5}
 parts=${QLOSS_DEMO_PARTS:-256}
 dir=${QLOSS_DEMO_DIR:-runs/demo}
-lr_step=$(( epochs - epochs / 5 ))
 jobs=$(nproc)
 t=$SECONDS
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
@@ -42,14 +45,23 @@ t=$SECONDS
 "$qloss" prep --synthetic "$parts" --out "$dir/data"
 took prep $t
 
-echo "== training (lite preset, chamfer + quadric, $epochs epochs)"
+if [ -n "$epochs" ]; then
+  length=(--epochs "$epochs")
+  echo "== training (lite preset, chamfer + quadric, $epochs epochs)"
+else
+  budget=$(awk -v m="$minutes" -v used=$((SECONDS - start)) 'BEGIN { b = int(m * 60 - used - 30); print b < 60 ? 60 : b }')
+  length=(--time-budget "${budget}s")
+  echo "== training (lite preset, chamfer + quadric, the epochs that fit ${budget} s: what is left of $minutes min)"
+fi
 t=$SECONDS
 if [ -f "$dir/run/last.safetensors" ]; then
-  "$qloss" train --resume "$dir/run" --epochs "$epochs"
+  if [ -n "$epochs" ]; then "$qloss" train --resume "$dir/run" --epochs "$epochs"; else "$qloss" train --resume "$dir/run"; fi
 else
   "$qloss" train --data "$dir/data" --preset lite --encoder-points 512 --loss chamfer=1,quadric=1 --batch 16 \
-    --lr 3e-3 --lr-step "$lr_step" --lr-decay 0.3 --bn-stats recompute --epochs "$epochs" --out "$dir/run"
+    --lr 3e-3 --lr-step 80% --lr-decay 0.3 --bn-stats recompute "${length[@]}" --out "$dir/run"
 fi
+epochs=$(sed -n 's/^ *"epochs": \([0-9]*\).*/\1/p' "$dir/run/config.json")
+echo "trained $epochs epochs ($dir/run/config.json)"
 took training $t
 
 echo "== evaluating the final model (last.safetensors) on the test split"

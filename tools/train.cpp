@@ -1,5 +1,8 @@
 // train.cpp: `qloss train` — parse the flags into a TrainConfig and run the trainer.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 
@@ -16,9 +19,34 @@ namespace qloss {
 
 namespace fs = std::filesystem;
 
+// --time-budget: "90s", "6m", "1h30m", "2h" or plain seconds ("400"); 0 for "" (no budget).
+static double duration_flag(const std::string& text) {
+  if (text.empty()) return 0.0;
+  double seconds = 0.0;
+  size_t at = 0;
+  while (at < text.size()) {
+    size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(text.substr(at), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || value < 0) throw UsageError("--time-budget must be like 90s, 6m or 1h30m, got '" + text + "'");
+    at += used;
+    const char unit = at < text.size() ? text[at] : 's';
+    if (unit != 'h' && unit != 'm' && unit != 's')
+      throw UsageError("--time-budget must be like 90s, 6m or 1h30m, got '" + text + "'");
+    seconds += value * (unit == 'h' ? 3600.0 : unit == 'm' ? 60.0 : 1.0);
+    if (at < text.size()) ++at;
+  }
+  if (!(seconds >= 1.0 && seconds <= 1e9)) throw UsageError("--time-budget must be between 1s and 1e9 s, got '" + text + "'");
+  return seconds;
+}
+
 static const char* kTrainUsage =
     "usage: qloss train --data DIR[,DIR...] [--preset lite|paper] [--loss chamfer=1,quadric=1,...] [--epochs E] [--batch B]\n"
-    "                   [--lr LR] [--lr-step S] [--lr-decay G] [--augment] [--seed S] [--threads T]\n"
+    "                   [--time-budget T] [--lr LR] [--lr-step S|P%] [--lr-decay G] [--augment] [--seed S] [--threads T]\n"
     "                   [--kernels plain|fast] [--out RUN_DIR]\n"
     "       qloss train --resume RUN_DIR [--epochs E] [--threads T]";
 
@@ -30,10 +58,15 @@ static const char* kTrainHelp =
     "                      laptop); default lite\n"
     "  --loss SPEC         weights of the terms chamfer, quadric, surface, normal, l1 (default\n"
     "                      chamfer=1,quadric=1); unnamed terms are 0\n"
-    "  --epochs E          epochs to train (default 100)\n"
+    "  --epochs E          epochs to train (default 100); with --time-budget, the most\n"
+    "  --time-budget T     train as many epochs as fit T (90s, 6m, 1h30m) on this machine: after the\n"
+    "                      first epoch the count is fixed from how long loading and that epoch took, and\n"
+    "                      written into config.json (and printed), so the run is an ordinary one: the same\n"
+    "                      flags with --epochs N give the same bytes. One process only (not qloss-mpi)\n"
     "  --batch B           batch size (default 16; a last batch of 1 is skipped: BatchNorm needs 2)\n"
     "  --lr LR             Adam learning rate (default 1e-4 with the quadric loss, else 1e-3, as the paper)\n"
-    "  --lr-step S         multiply the lr by --lr-decay every S epochs (default 100)\n"
+    "  --lr-step S|P%      multiply the lr by --lr-decay every S epochs (default 100), or every P %% of the\n"
+    "                      epochs (e.g. 80%%: one drop at 80 %%; with --time-budget, of the count chosen)\n"
     "  --lr-decay G        (default 0.8)\n"
     "  --weight-decay W    Adam's L2 penalty (default 0)\n"
     "  --augment           the paper's augmentation: each shape 4x per epoch, scaled / rotated / both / as is\n"
@@ -117,10 +150,22 @@ static TrainConfig config_from_flags(Args& a) {
   } catch (const Error& e) {
     throw UsageError(e.what());
   }
-  c.epochs = a.integer("epochs", 100, 0, 1000000);
+  c.time_budget = duration_flag(a.text("time-budget", ""));
+  c.epochs = a.integer("epochs", c.time_budget > 0 ? 1000000 : 100, c.time_budget > 0 ? 1 : 0, 1000000);
   c.batch = a.integer("batch", 16, 2, 100000);
   c.lr = a.real("lr", c.weights.quadric != 0.0 ? 1e-4 : 1e-3, 1e-12, 10.0);
-  c.lr_step = a.integer("lr-step", 100, 1, 1000000);
+  const std::string lr_step = a.text("lr-step", "100");
+  if (!lr_step.empty() && lr_step.back() == '%') {  // a share of the epochs, e.g. 80%
+    char* end = nullptr;
+    const double percent = std::strtod(lr_step.c_str(), &end);
+    if (end != lr_step.c_str() + lr_step.size() - 1 || !(percent > 0 && percent <= 100))
+      throw UsageError("--lr-step P% needs 0 < P <= 100, got '" + lr_step + "'");
+    c.lr_step_fraction = percent / 100.0;
+    c.lr_step = std::max<int64_t>(1, std::llround(c.lr_step_fraction * double(c.epochs)));
+    if (c.time_budget == 0) c.lr_step_fraction = 0;  // the epochs are known: lr_step is fixed now
+  } else {
+    c.lr_step = a.integer("lr-step", 100, 1, 1000000);
+  }
   c.lr_decay = a.real("lr-decay", 0.8, 0.0, 1.0);
   c.weight_decay = a.real("weight-decay", 0.0, 0.0, 10.0);
   c.augment = a.flag("augment");

@@ -1,10 +1,12 @@
 // test_train_options.cpp: the encoder's point subset (--encoder-points) and BatchNorm statistics
-// recomputed for the current weights (--bn-stats recompute, nn/update_bn.h).
+// recomputed for the current weights (--bn-stats recompute, nn/update_bn.h); the epochs chosen to
+// fit a time budget (--time-budget, --lr-step P%).
 #include <doctest/doctest.h>
 
 #include <cmath>
 #include <set>
 
+#include "core/io/file_bytes.h"
 #include "core/ops.h"
 #include "nn/batchnorm.h"
 #include "nn/checkpoint.h"
@@ -142,6 +144,39 @@ TEST_CASE("train: --encoder-points trains on subsets, is kept in config.json and
   const std::string two = train_fresh(c);
   CHECK(bytes_of(one + "/metrics.csv") == bytes_of(two + "/metrics.csv"));
   CHECK(bytes_of(one + "/last.safetensors") == bytes_of(two + "/last.safetensors"));
+}
+
+// A budget far larger than the run: the count is the most allowed (3), the lr step 2 of 3 epochs
+// (lr_step_fraction 0.6), and the run is byte for byte the one trained with --epochs 3 --lr-step 2,
+// config.json included (the budget is gone from it once the count is chosen).
+TEST_CASE("train --time-budget: the chosen count goes into config.json and the run is an ordinary one") {
+  const std::string data = tiny_dataset("budget"), base = temp_dir("train_budget");
+  TrainConfig fixed = tiny_config(data, base + "/fixed", 1);
+  fixed.lr_step = 2;
+  TrainConfig budget = tiny_config(data, base + "/budget", 1);
+  budget.time_budget = 1e6;
+  budget.lr_step_fraction = 0.6;
+  budget.lr_step = 99;  // a placeholder until the count is known; epoch 1's lr does not depend on it
+  train_fresh(fixed);
+  train_fresh(budget);
+  CHECK(read_file_bytes(budget.out + "/config.json") == read_file_bytes(fixed.out + "/config.json"));
+  CHECK(read_file_bytes(budget.out + "/metrics.csv") == read_file_bytes(fixed.out + "/metrics.csv"));
+  CHECK(read_file_bytes(budget.out + "/last.safetensors") == read_file_bytes(fixed.out + "/last.safetensors"));
+  const TrainConfig back = load_config(budget.out + "/config.json");
+  CHECK(back.epochs == 3);
+  CHECK(back.lr_step == 2);
+  CHECK(back.time_budget == 0.0);
+}
+
+// A budget smaller than one epoch: one epoch is trained, and config.json says 1.
+TEST_CASE("train --time-budget: a budget shorter than an epoch trains one epoch") {
+  const std::string data = tiny_dataset("budget_short"), base = temp_dir("train_budget_short");
+  TrainConfig c = tiny_config(data, base + "/run", 1);
+  c.time_budget = 1e-6;
+  c.epochs = 50;
+  train_fresh(c);
+  CHECK(load_config(c.out + "/config.json").epochs == 1);
+  CHECK(columns(c.out, "train_loss")[0].size() == 1);
 }
 
 }  // namespace qloss::test

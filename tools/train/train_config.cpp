@@ -42,6 +42,8 @@ std::string config_to_json(const TrainConfig& c) {
   j.set("batch", Json::integer(c.batch));
   j.set("lr", Json::number(c.lr));
   j.set("lr_step", Json::integer(c.lr_step));
+  if (c.time_budget > 0) j.set("time_budget_seconds", Json::number(c.time_budget));  // absent once chosen
+  if (c.lr_step_fraction > 0) j.set("lr_step_fraction", Json::number(c.lr_step_fraction));
   j.set("lr_decay", Json::number(c.lr_decay));
   j.set("weight_decay", Json::number(c.weight_decay));
   j.set("augment", Json::boolean(c.augment));
@@ -119,6 +121,8 @@ TrainConfig config_from_json(const std::string& text, const std::string& path) {
     c.batch = integer_in(j, "batch", 2, 100000);
     c.lr = real_in(j, "lr", 1e-12, 10.0);
     c.lr_step = integer_in(j, "lr_step", 1, 1000000);
+    if (j.find("time_budget_seconds")) c.time_budget = real_in(j, "time_budget_seconds", 1.0, 1e9);
+    if (j.find("lr_step_fraction")) c.lr_step_fraction = real_in(j, "lr_step_fraction", 1e-6, 1.0);
     c.lr_decay = real_in(j, "lr_decay", 0.0, 1.0);
     c.weight_decay = real_in(j, "weight_decay", 0.0, 10.0);
     c.augment = j.at("augment").as_bool();

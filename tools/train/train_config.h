@@ -34,6 +34,11 @@ struct TrainConfig {
   Kernels kernels = Kernels::fast;
   int64_t epochs = 100, batch = 16, lr_step = 100, seed = 1, threads = 1;
   double lr = 1e-3, lr_decay = 0.8, weight_decay = 0.0;
+  // --time-budget: while > 0, epochs is only the most there may be; after the first epoch the loop
+  // fixes epochs = the count that fits this many seconds on this machine (and lr_step =
+  // lr_step_fraction of it when that is > 0), writes them into config.json and sets these to 0, so
+  // the run is an ordinary one: the same flags with --epochs and --lr-step give the same bytes.
+  double time_budget = 0.0, lr_step_fraction = 0.0;
   bool augment = false;
   int64_t stop_after_steps = 0;  // testing: behave as if Ctrl-C came after this many steps (0: never)
   InjectNan inject_nan = InjectNan::None;  // testing (--inject-nan WHAT@STEP): a NaN planted in ...

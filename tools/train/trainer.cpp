@@ -2,7 +2,10 @@
 // and a checkpoint; Ctrl-C saves a checkpoint and stops (trainer.h).
 #include "tools/train/trainer.h"
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -47,8 +50,21 @@ static const std::string& metadata(const std::map<std::string, std::string>& met
   return it->second;
 }
 
-int run_training(const TrainConfig& c, bool resume) {
+// --time-budget: the epoch count that fits `budget` seconds when loading took `setup` seconds and
+// an epoch (with its test loss and checkpoint) `epoch_seconds`; at least 1, at most `most`.
+static int64_t epochs_in_budget(double budget, double setup, double epoch_seconds, int64_t most) {
+  const double fit = std::floor((budget - setup) / std::max(epoch_seconds, 1e-9));
+  return std::clamp<int64_t>(int64_t(std::min(fit, 1e9)), 1, std::max<int64_t>(most, 1));
+}
+
+int run_training(const TrainConfig& config, bool resume) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point started = Clock::now();
+  auto seconds_since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  TrainConfig c = config;  // --time-budget changes epochs and lr_step once, after the first epoch
   set_num_threads(int(c.threads));
+  if (c.time_budget > 0 && batch_comm().size() > 1)
+    throw UsageError("--time-budget runs in one process: give qloss-mpi --epochs instead");
   QLOSS_CHECK(c.kernels == Kernels::fast || batch_comm().size() == 1,
               "the plain kernels run in one process: qloss-mpi trains with --kernels fast");
   set_kernels(c.kernels);
@@ -75,8 +91,9 @@ int run_training(const TrainConfig& c, bool resume) {
   }
   // On --resume the settings are config.json's but for --epochs: when that changed, config.json is
   // written again, so it always names the epochs the run is trained to.
-  const std::string config = config_to_json(c), config_path = (run / "config.json").string();
-  if (writer && (!resume || read_file_bytes(config_path) != config)) write_file_atomically(config_path, config);
+  const std::string config_path = (run / "config.json").string();
+  const std::string config_text = config_to_json(c);
+  if (writer && (!resume || read_file_bytes(config_path) != config_text)) write_file_atomically(config_path, config_text);
   // Rows of epochs after the checkpoint's (written before a kill came) are dropped.
   std::string metrics = first_rows(run / "metrics.csv", epoch, csv_header(c.weights), true);
   std::string timing = first_rows(run / "timing.csv", epoch, "epoch,seconds,shapes_per_second\n", false);
@@ -98,8 +115,10 @@ int run_training(const TrainConfig& c, bool resume) {
 
   const SigintGuard sigint;
   int64_t steps_here = 0;
+  const double setup_seconds = seconds_since(started);
   model.train();
   for (; epoch < c.epochs; ++epoch) {
+    const Clock::time_point epoch_started = Clock::now();
     opt.options.lr = step_lr(c.lr, epoch, c.lr_step, c.lr_decay);
     const std::vector<Variant> order = epoch_order(int64_t(d.train.size()), c.augment, Rng(uint64_t(c.seed), 2).split(uint64_t(epoch)));
     const int64_t batches = int64_t(order.size()) / c.batch + (int64_t(order.size()) % c.batch > 1 ? 1 : 0);
@@ -163,6 +182,18 @@ int run_training(const TrainConfig& c, bool resume) {
     bar.finish("train " + loss_text(train_sums, last) + (test.count > 0 ? " | test " + loss_text(test, last) : ""));
     train_sums = LossSums();
     save(epoch + 1, 0, global_step);
+    if (c.time_budget > 0) {  // the first epoch here: fix the count, and config.json with it
+      const double took = seconds_since(epoch_started) * double(batches) / double(std::max<int64_t>(1, steps_here));
+      c.epochs = epochs_in_budget(c.time_budget, setup_seconds, took, c.epochs);
+      if (c.lr_step_fraction > 0) c.lr_step = std::max<int64_t>(1, std::llround(c.lr_step_fraction * double(c.epochs)));
+      char schedule[96] = "";
+      if (c.lr_step_fraction > 0)
+        std::snprintf(schedule, sizeof schedule, "; the lr x %g every %lld epochs", c.lr_decay, (long long)c.lr_step);
+      std::fprintf(stderr, "--time-budget %.0fs: loading took %.1fs and epoch %lld %.1fs, so %lld epochs%s (config.json)\n",
+                   c.time_budget, setup_seconds, (long long)epoch + 1, took, (long long)c.epochs, schedule);
+      c.time_budget = c.lr_step_fraction = 0.0;
+      write_file_atomically(config_path, config_to_json(c));
+    }
     if (c.on_epoch) c.on_epoch(epoch + 1, bar.elapsed());
   }
   if (writer) std::fprintf(stderr, "done: %s (metrics.csv, last.safetensors)\n", c.out.c_str());
