@@ -22,6 +22,7 @@ add_library(qloss_tools STATIC
   experiment_cmd.cpp
   embed_cmd.cpp
   interpolate_cmd.cpp
+  export_cmd.cpp
 )
 target_link_libraries(qloss_tools PUBLIC qloss_train qloss_render qloss_prep qloss_embedding qloss_experiment)
 

@@ -24,6 +24,7 @@ extern const Command kExperimentCommand;
 extern const Command kEmbedCommand;
 extern const Command kNearestCommand;
 extern const Command kInterpolateCommand;
+extern const Command kExportCommand;
 
 // What the shared dispatcher (run_command) needs to know of the binary it runs in.
 struct Program {

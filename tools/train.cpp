@@ -13,6 +13,7 @@
 #include "tools/cli.h"
 #include "tools/commands.h"
 #include "tools/train/sample.h"
+#include "tools/train/trained_model.h"
 #include "tools/train/trainer.h"
 
 namespace qloss {
@@ -47,7 +48,7 @@ static double duration_flag(const std::string& text) {
 static const char* kTrainUsage =
     "usage: qloss train --data DIR[,DIR...] [--preset lite|paper] [--loss chamfer=1,quadric=1,...] [--epochs E] [--batch B]\n"
     "                   [--time-budget T] [--lr LR] [--lr-step S|P%] [--lr-decay G] [--augment] [--seed S] [--threads T]\n"
-    "                   [--kernels plain|fast] [--out RUN_DIR]\n"
+    "                   [--kernels plain|fast] [--init-from DIR] [--out RUN_DIR]\n"
     "       qloss train --resume RUN_DIR [--epochs E] [--threads T]";
 
 static const char* kTrainHelp =
@@ -87,6 +88,9 @@ static const char* kTrainHelp =
     "                      per shape and step in training, a fixed evenly strided one in eval; the losses\n"
     "                      still use every point. Fewer points train faster (the kNN costs N^2)\n"
     "  --seed S            every random draw follows from it (default 1)\n"
+    "  --init-from DIR     start from a trained model's weights instead of a random init: a run folder or\n"
+    "                      a model folder (qloss export; data/models/lite). Its settings must give the\n"
+    "                      same model (preset, k, widths, latent, patches, points); the rest is this run's\n"
     "  --threads T         OpenMP threads (default: all cores); results do not depend on it\n"
     "  --kernels K         plain: the model as the papers write it, from core's primitive ops — what\n"
     "                      docs/READING.md follows; 30 (lite) to 60 (paper) times slower a step\n"
@@ -184,6 +188,7 @@ static TrainConfig config_from_flags(Args& a) {
   if (c.bn_stats != "ema" && c.bn_stats != "recompute") throw UsageError("--bn-stats must be ema or recompute");
   c.seed = a.integer("seed", 1, 0, std::numeric_limits<int64_t>::max());
   c.kernels = kernels_flag(a);
+  c.init_from = a.text("init-from", "");
   c.out = a.text("out", "runs/train");
   return c;
 }
@@ -252,6 +257,7 @@ static int train_command(int argc, char** argv) {
     a.finish();
     if (c.data.empty()) throw UsageError("--data DIR is required (a folder made by qloss prep)");
     check_dataset_readable(c.data);  // an unreadable --data fails here, before anything is written
+    if (!c.init_from.empty()) checkpoint_of(c.init_from);  // so does a missing --init-from
     if (writer) {  // under mpirun, rank 0 alone holds and writes RUN_DIR
       lock.emplace(c.out, true);  // creates --out; a second writer, or a folder that cannot be written, stops here
       if (fs::exists(fs::path(c.out) / "last.safetensors") || fs::exists(fs::path(c.out) / "metrics.csv"))

@@ -71,6 +71,10 @@ add_dependencies(test_robustness qloss)
 qloss_add_test(test_reconstruct LIBS qloss_tools SOURCES test_reconstruct.cpp)
 target_compile_definitions(test_reconstruct PRIVATE QLOSS_BINARY="$<TARGET_FILE:qloss>")
 add_dependencies(test_reconstruct qloss)
+# qloss export and the commands that take its model folder; train --init-from (runs the binary).
+qloss_add_test(test_export LIBS qloss_tools SOURCES test_export.cpp)
+target_compile_definitions(test_export PRIVATE QLOSS_BINARY="$<TARGET_FILE:qloss>")
+add_dependencies(test_export qloss)
 
 # Input validation of every command: exit code 2, a one-line error naming the problem, then the
 # usage line (expect_usage.sh). qloss_usage_test(COMMAND "ARGS" "MESSAGE").

@@ -49,6 +49,7 @@ std::string config_to_json(const TrainConfig& c) {
   j.set("augment", Json::boolean(c.augment));
   j.set("seed", Json::integer(c.seed));
   if (!c.calibration.empty()) j.set("calibration", Json::string(c.calibration));
+  if (!c.init_from.empty()) j.set("init_from", Json::string(c.init_from));
   return to_json(j, 2) + "\n";
 }
 
@@ -106,6 +107,7 @@ TrainConfig config_from_json(const std::string& text, const std::string& path) {
     if (j.find("more_data"))
       for (const Json& d : j.at("more_data").as_array()) c.more_data.push_back(d.as_string());
     if (j.find("calibration")) c.calibration = j.at("calibration").as_string();
+    if (j.find("init_from")) c.init_from = j.at("init_from").as_string();
     c.weights = parse_loss_weights(j.at("loss").as_string());
     c.reduction = choice(j, "reduction", {"paper", "mean"}) == "mean" ? Reduction::Mean : Reduction::PaperSum;
     // Absent in runs made before these fields existed: they then resume as they were trained.

@@ -18,6 +18,7 @@ struct TrainConfig {
   std::string data, out;
   std::vector<std::string> more_data;  // further dataset folders: their train / test splits join data's
   std::string calibration;             // how the loss weights were chosen, when not by hand (qloss experiment)
+  std::string init_from;               // --init-from: the weights a fresh run starts from (trained_model.h checkpoint_of)
   ModelConfig model;
   LossWeights weights;
   Reduction reduction = Reduction::PaperSum;

@@ -11,17 +11,22 @@ namespace qloss {
 
 namespace fs = std::filesystem;
 
+std::string checkpoint_of(const std::string& path) {
+  const fs::path p = path;
+  if (!fs::is_directory(p)) {
+    QLOSS_CHECK(fs::exists(p), path, ": no such file or folder");
+    return path;
+  }
+  for (const char* name : {"last.safetensors", "model.safetensors"})
+    if (fs::exists(p / name)) return (p / name).string();
+  throw Error(path + ": no last.safetensors or model.safetensors (is it a run folder of qloss train, or a model "
+              "folder of qloss export?)");
+}
+
 TrainedModel load_trained(const std::string& path) {
   TrainedModel t;
-  fs::path run = path, file;
-  if (fs::is_directory(run)) {
-    file = run / "last.safetensors";
-    QLOSS_CHECK(fs::exists(file), path, ": no last.safetensors (is it a run folder of qloss train?)");
-  } else {
-    QLOSS_CHECK(fs::exists(run), path, ": no such file or folder");
-    file = run;
-    run = run.parent_path().empty() ? fs::path(".") : run.parent_path();
-  }
+  const fs::path file = checkpoint_of(path);
+  const fs::path run = file.parent_path().empty() ? fs::path(".") : file.parent_path();
   const fs::path cfg = run / "config.json";
   QLOSS_CHECK(fs::exists(cfg), cfg.string(), ": no such file (the checkpoint's run folder must hold its config.json)");
   t.config = load_config(cfg.string());

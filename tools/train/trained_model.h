@@ -17,8 +17,13 @@ struct TrainedModel {
   std::string checkpoint;
 };
 
-// RUN_DIR (its last.safetensors, the final model) or a checkpoint file (its folder's config.json
-// gives the model).
+// The checkpoint a path names: a file as is; a run folder's last.safetensors (the final model); a
+// model folder's model.safetensors (qloss export: weights only, e.g. data/models/lite). An Error
+// when there is none.
+std::string checkpoint_of(const std::string& run_or_checkpoint);
+
+// RUN_DIR, a model folder or a checkpoint file (checkpoint_of), its folder's config.json giving
+// the model.
 TrainedModel load_trained(const std::string& run_or_checkpoint);
 
 struct Reconstruction {

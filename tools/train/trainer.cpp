@@ -22,6 +22,7 @@
 #include "tools/train/progress.h"
 #include "tools/train/shard.h"
 #include "tools/train/train_data.h"
+#include "tools/train/trained_model.h"
 
 namespace qloss {
 
@@ -75,6 +76,11 @@ int run_training(const TrainConfig& config, bool resume) {
   check_shards(c.batch, int64_t(d.train.size()) * (c.augment ? 4 : 1), ranks);
   AutoEncoder model(c.model);
   init_model(model, c);
+  if (!resume && !c.init_from.empty()) {  // fine-tuning: a trained model's weights and BatchNorm statistics
+    const std::string from = checkpoint_of(c.init_from);
+    load_checkpoint(from, model, nullptr);
+    if (writer) std::fprintf(stderr, "starting from the weights of %s\n", from.c_str());
+  }
   Adam opt(model.named_parameters(), AdamOptions{c.lr, 0.9, 0.999, 1e-8, c.weight_decay});
 
   int64_t epoch = 0, position = 0, global_step = 0;
