@@ -24,7 +24,7 @@ static const char* kEmbedUsage =
 
 static const char* kEmbedHelp =
     "Write the latent of every sample of a dataset: the embedding the paper learns.\n\n%s\n\n"
-    "  RUN_DIR|CHECKPOINT  a run folder of qloss train (its last.safetensors) or a checkpoint in one\n"
+    "  RUN_DIR|CHECKPOINT  a run folder (its last.safetensors), a model folder (qloss export) or a checkpoint\n"
     "  --data DIR          the dataset (default: the one the run was trained on)\n"
     "  --split S           all (default: train then test), train or test\n"
     "  --out FILE          the embedding, e.g. emb.safetensors; emb.csv beside it holds the same rows\n"

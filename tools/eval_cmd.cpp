@@ -27,8 +27,8 @@ static const char* kEvalUsage = "usage: qloss eval RUN_DIR|CHECKPOINT [--data DI
 
 static const char* kEvalHelp =
     "Evaluate a trained model with the paper's metrics.\n\n%s\n\n"
-    "  RUN_DIR|CHECKPOINT  a run folder of qloss train (its last.safetensors, the final model) or a\n"
-    "                      checkpoint file inside one (its config.json gives the model)\n"
+    "  RUN_DIR|CHECKPOINT  a run folder of qloss train (its last.safetensors, the final model), a model\n"
+    "                      folder (qloss export) or a checkpoint file in one (its config.json gives the model)\n"
     "  --data DIR          the dataset (default: the one the run was trained on)\n"
     "  --split S           test (default), train, or all (train then test)\n"
     "  --annotated         only the shapes with an ABC features file beside their source (below)\n"
