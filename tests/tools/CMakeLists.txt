@@ -75,6 +75,10 @@ add_dependencies(test_reconstruct qloss)
 qloss_add_test(test_export LIBS qloss_tools SOURCES test_export.cpp)
 target_compile_definitions(test_export PRIVATE QLOSS_BINARY="$<TARGET_FILE:qloss>")
 add_dependencies(test_export qloss)
+# data/models/lite reproduces its recorded evaluation (runs the binary).
+qloss_add_test(test_shipped_model LIBS qloss_tools SOURCES test_shipped_model.cpp)
+target_compile_definitions(test_shipped_model PRIVATE QLOSS_BINARY="$<TARGET_FILE:qloss>")
+add_dependencies(test_shipped_model qloss)
 
 # Input validation of every command: exit code 2, a one-line error naming the problem, then the
 # usage line (expect_usage.sh). qloss_usage_test(COMMAND "ARGS" "MESSAGE").
