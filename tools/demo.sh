@@ -67,6 +67,10 @@ took training $t
 echo "== evaluating the final model (last.safetensors) on the test split"
 t=$SECONDS
 "$qloss" eval "$dir/run/last.safetensors" --out "$dir/eval"
+# The same test parts with the model the repo ships (data/models/lite, MODEL.md: 300 epochs on these
+# parts' train split plus real ABC components), for comparison.
+shipped=data/models/lite
+"$qloss" eval "$shipped" --data "$dir/data" --out "$dir/eval_shipped"
 took eval $t
 
 echo "== rendering"
@@ -83,8 +87,12 @@ done
 for name in $shapes; do
   "$qloss" reconstruct "$dir/run/last.safetensors" "$dir/data/samples/$name.safetensors" --out "$dir/recon" >/dev/null
   "$qloss" render --mesh "$dir/data/samples/$name.safetensors" --points "$dir/recon/${name}_points.ply" \
-    --patch-count 25 --patches "$dir/recon/${name}_patches.obj" --title "$name (test shape)" \
+    --patch-count 25 --patches "$dir/recon/${name}_patches.obj" --title "$name (test shape), trained here" \
     --out "$dir/pictures/$name.png"
+  "$qloss" reconstruct "$shipped" "$dir/data/samples/$name.safetensors" --out "$dir/recon_shipped" >/dev/null
+  "$qloss" render --mesh "$dir/data/samples/$name.safetensors" --points "$dir/recon_shipped/${name}_points.ply" \
+    --patch-count 25 --patches "$dir/recon_shipped/${name}_patches.obj" --title "$name (test shape), the shipped model" \
+    --out "$dir/pictures/${name}_shipped.png"
 done
 took render $t
 
@@ -100,6 +108,13 @@ report="$dir/report.md"
   echo
   sed -n '3,$p' "$dir/eval/eval.md"
   echo
+  echo "## The shipped model on the same test parts"
+  echo
+  echo "data/models/lite (its card: data/models/lite/MODEL.md): the same preset trained for 300 epochs on"
+  echo "this dataset's train split plus 169 real ABC components. Its evaluation of the same test split:"
+  echo
+  sed -n '/^| metric/,/^$/p' "$dir/eval_shipped/eval.md"
+  echo
   echo "## Loss curves"
   echo
   echo "![loss curves](pictures/loss_curves.png)"
@@ -109,12 +124,16 @@ report="$dir/report.md"
     echo
     echo "### $name"
     echo
-    echo "![$name](pictures/$name.png)"
+    echo "| ${epochs} epochs here | the shipped model |"
+    echo "|---|---|"
+    echo "| ![$name](pictures/$name.png) | ![$name, shipped](pictures/${name}_shipped.png) |"
   done
 } > "$report"
 echo
-echo "== test set, the paper's metrics ($dir/eval/eval.md: $(sed -n 3p "$dir/eval/eval.md"))"
-sed -n '/^| metric/,/^$/p' "$dir/eval/eval.md"
+echo "== test set, the paper's metrics: trained here, $epochs epochs ($dir/eval/eval.md)"
+sed -n '/^| metric/,/^| F-score/p' "$dir/eval/eval.md"
+echo "== the same test set, the shipped model ($shipped, 300 epochs; $dir/eval_shipped/eval.md)"
+sed -n '/^| metric/,/^| F-score/p' "$dir/eval_shipped/eval.md"
 echo "== time"
 printf '  %s\n' "${times[@]}"
 printf '  %-10s %4d s\n' total $((SECONDS - start))
