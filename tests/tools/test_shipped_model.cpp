@@ -24,9 +24,11 @@ TEST_CASE("shipped model: data/models/lite evaluates 6 generated test parts as M
   const std::string model = std::string(QLOSS_SOURCE_DIR) + "/data/models/lite";
   REQUIRE(fs::exists(model + "/model.safetensors"));
   const std::string base = temp_dir("shipped_model"), data = base + "/parts", out = base + "/eval";
-  const Ran prep = run_qloss("prep --synthetic 64 --out " + data + " --threads 2");
+  // The checkout's path may hold spaces (CI's clone does): every path is quoted.
+  const Ran prep = run_qloss("prep --synthetic 64 --out " + shell_quoted(data) + " --threads 2");
   REQUIRE_MESSAGE(prep.code == 0, prep.output);
-  const Ran eval = run_qloss("eval " + model + " --data " + data + " --out " + out + " --threads 2");
+  const Ran eval = run_qloss("eval " + shell_quoted(model) + " --data " + shell_quoted(data) + " --out " +
+                             shell_quoted(out) + " --threads 2");
   REQUIRE_MESSAGE(eval.code == 0, eval.output);
   const std::vector<ShapeMetrics> got = parse_evaluation(read_file_bytes(out + "/eval.csv"), out + "/eval.csv");
   const std::vector<ShapeMetrics> want =
