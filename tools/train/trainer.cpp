@@ -59,9 +59,7 @@ static int64_t epochs_in_budget(double budget, double setup, double epoch_second
 }
 
 int run_training(const TrainConfig& config, bool resume) {
-  using Clock = std::chrono::steady_clock;
-  const Clock::time_point started = Clock::now();
-  auto seconds_since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  const auto started = std::chrono::steady_clock::now();
   TrainConfig c = config;  // --time-budget changes epochs and lr_step once, after the first epoch
   set_num_threads(int(c.threads));
   if (c.time_budget > 0 && batch_comm().size() > 1)
@@ -121,10 +119,9 @@ int run_training(const TrainConfig& config, bool resume) {
 
   const SigintGuard sigint;
   int64_t steps_here = 0;
-  const double setup_seconds = seconds_since(started);
+  const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   model.train();
   for (; epoch < c.epochs; ++epoch) {
-    const Clock::time_point epoch_started = Clock::now();
     opt.options.lr = step_lr(c.lr, epoch, c.lr_step, c.lr_decay);
     const std::vector<Variant> order = epoch_order(int64_t(d.train.size()), c.augment, Rng(uint64_t(c.seed), 2).split(uint64_t(epoch)));
     const int64_t batches = int64_t(order.size()) / c.batch + (int64_t(order.size()) % c.batch > 1 ? 1 : 0);
@@ -189,7 +186,8 @@ int run_training(const TrainConfig& config, bool resume) {
     train_sums = LossSums();
     save(epoch + 1, 0, global_step);
     if (c.time_budget > 0) {  // the first epoch here: fix the count, and config.json with it
-      const double took = seconds_since(epoch_started) * double(batches) / double(std::max<int64_t>(1, steps_here));
+      // The bar has timed this epoch, its test loss and its checkpoint included.
+      const double took = bar.elapsed() * double(batches) / double(std::max<int64_t>(1, steps_here));
       c.epochs = epochs_in_budget(c.time_budget, setup_seconds, took, c.epochs);
       if (c.lr_step_fraction > 0) c.lr_step = std::max<int64_t>(1, std::llround(c.lr_step_fraction * double(c.epochs)));
       char schedule[96] = "";
