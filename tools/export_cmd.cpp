@@ -37,13 +37,12 @@ static int export_command(int argc, char** argv) {
   a.finish();
   if (a.positional().size() != 1) throw UsageError("give one run folder or checkpoint");
   if (out.empty()) throw UsageError("--out DIR is required (the model folder to write)");
-  const std::string source = checkpoint_of(a.positional()[0]);
-  const TrainedModel t = load_trained(source);
+  const TrainedModel t = load_trained(a.positional()[0]);
+  const std::string& source = t.checkpoint;
   const fs::path run = fs::path(source).parent_path().empty() ? fs::path(".") : fs::path(source).parent_path();
-  const auto meta = load_safetensors(source).metadata;
   std::map<std::string, std::string> keep{{"qloss_version", QLOSS_VERSION}, {"exported_from", source}};
   for (const char* key : {"epoch", "global_step"})
-    if (meta.count(key)) keep[key] = meta.at(key);
+    if (t.metadata.count(key)) keep[key] = t.metadata.at(key);
   fs::create_directories(out);
   save_checkpoint((fs::path(out) / "model.safetensors").string(), *t.model, nullptr, keep);
   write_file_atomically((fs::path(out) / "config.json").string(), read_file_bytes((run / "config.json").string()));

@@ -31,7 +31,7 @@ TrainedModel load_trained(const std::string& path) {
   QLOSS_CHECK(fs::exists(cfg), cfg.string(), ": no such file (the checkpoint's run folder must hold its config.json)");
   t.config = load_config(cfg.string());
   t.model = std::make_unique<AutoEncoder>(t.config.model);
-  load_checkpoint(file.string(), *t.model, nullptr);
+  t.metadata = load_checkpoint(file.string(), *t.model, nullptr);
   t.model->eval();
   t.checkpoint = file.string();
   return t;

@@ -1,6 +1,7 @@
 // trained_model.h: a trained model loaded back from a run folder or a checkpoint, and what it
 // makes of a shape (the reconstruction as points and as AtlasNet patch meshes).
 #pragma once
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@ struct TrainedModel {
   TrainConfig config;
   std::unique_ptr<AutoEncoder> model;  // in eval mode
   std::string checkpoint;
+  std::map<std::string, std::string> metadata;  // the checkpoint's (epoch, global_step, ...)
 };
 
 // The checkpoint a path names: a file as is; a run folder's last.safetensors (the final model); a
