@@ -87,6 +87,21 @@ elseif(NOT QLOSS_MPI STREQUAL "OFF" AND NOT QLOSS_MPI STREQUAL "AUTO")
 endif()
 message(STATUS "qloss-mpi (QLOSS_MPI=${QLOSS_MPI}): ${QLOSS_BUILD_MPI}")
 
+# A clean build's time (docs/performance.md, "Build time"). QLOSS_UNITY compiles each library's
+# files in batches of 8, one translation unit per batch (CMake's unity build), so Eigen's templates
+# are instantiated and optimised once per batch instead of once per file; QLOSS_PCH (below) parses
+# the common headers once. A static library's files compile without waiting for the libraries it
+# links (CMAKE_OPTIMIZE_DEPENDENCIES), so both cores stay busy. None of it changes the code the
+# compiler is given (-ffp-contract=off: inlining across files changes no rounding); the tests check
+# the bits as in any build. A unity batch is one scope: two files of a library must not define the
+# same name in their anonymous namespaces (the build then fails, or an overload of the other file's
+# could be chosen; CONTRIBUTING.md). -DQLOSS_UNITY=OFF compiles file by file (a faster rebuild of
+# one changed file).
+option(QLOSS_UNITY "Compile each library in batches of files (a faster clean build)" ON)
+set(CMAKE_UNITY_BUILD ${QLOSS_UNITY})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+set(CMAKE_OPTIMIZE_DEPENDENCIES ON)
+
 # Everything includes from the repository root: #include "core/tensor.h".
 include_directories(${CMAKE_SOURCE_DIR})
 
@@ -95,6 +110,37 @@ add_subdirectory(nn)
 add_subdirectory(geometry)
 add_subdirectory(losses)
 add_subdirectory(tools)
+
+# Precompiled headers (QLOSS_PCH): Eigen and the standard headers most files include are parsed
+# once, for qloss_core_base, and every other library and binary of core/ ... tools/ reuses that
+# parse (the tests reuse qloss_test_main's, which adds doctest). Parsing them was about half of a
+# clean build's compiler time (docs/performance.md, "Build time"). Nothing else changes: the
+# compiler reads the same headers first, with the same flags. qloss_io, which does not see Eigen,
+# keeps its own includes.
+option(QLOSS_PCH "Precompile Eigen and the common standard headers once (a faster build)" ON)
+set(QLOSS_PCH_HEADERS <Eigen/Core> <Eigen/Geometry> <algorithm> <array> <chrono> <cmath> <cstdint>
+    <cstdio> <cstring> <filesystem> <fstream> <functional> <limits> <map> <memory> <optional>
+    <set> <sstream> <string> <string_view> <utility> <vector>)
+# qloss_reuse_pch(OWNER DIR): every library and binary defined in DIR and below reuses OWNER's.
+function(qloss_reuse_pch owner dir)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(t IN LISTS targets)
+    get_target_property(type ${t} TYPE)
+    if(NOT t STREQUAL owner AND NOT t STREQUAL "qloss_io" AND type MATCHES "STATIC_LIBRARY|EXECUTABLE")
+      target_precompile_headers(${t} REUSE_FROM ${owner})
+    endif()
+  endforeach()
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(d IN LISTS subdirs)
+    qloss_reuse_pch(${owner} ${d})
+  endforeach()
+endfunction()
+if(QLOSS_PCH)
+  target_precompile_headers(qloss_core_base PRIVATE ${QLOSS_PCH_HEADERS})
+  foreach(dir core nn geometry losses tools)
+    qloss_reuse_pch(qloss_core_base ${CMAKE_SOURCE_DIR}/${dir})
+  endforeach()
+endif()
 
 if(QLOSS_TESTS)
   enable_testing()

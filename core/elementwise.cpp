@@ -12,7 +12,7 @@
 
 namespace qloss {
 
-static constexpr int64_t kGrain = 1 << 15;
+static constexpr int64_t kElementwiseGrain = 1 << 15;
 
 Shape broadcast_shape(const Shape& a, const Shape& b, const char* op) {
   Shape out;
@@ -91,7 +91,7 @@ static Tensor binary_op(Op op, const Tensor& a, const Tensor& b, F f, DA da, DB 
   const Strided sa(out_shape, a.shape()), sb(out_shape, b.shape());
   const float *pa = a.data(), *pb = b.data();
   float* py = y.data();
-  parallel_for(y.numel(), kGrain, [&](int64_t begin, int64_t end) {
+  parallel_for(y.numel(), kElementwiseGrain, [&](int64_t begin, int64_t end) {
     for (int64_t o = begin; o < end; ++o) py[o] = f(pa[sa.offset(o)], pb[sb.offset(o)]);
   });
   record(y, op, {a, b}, [a, b, sa, sb, da, db](TensorImpl& out) {
@@ -103,7 +103,7 @@ static Tensor binary_op(Op op, const Tensor& a, const Tensor& b, F f, DA da, DB 
       const bool same = in.shape() == out.shape;
       std::vector<float> tmp(same ? 0 : size_t(n));
       float* dst = same ? gin : tmp.data();
-      parallel_for(n, kGrain, [&](int64_t begin, int64_t end) {
+      parallel_for(n, kElementwiseGrain, [&](int64_t begin, int64_t end) {
         for (int64_t o = begin; o < end; ++o) {
           float v = d(g[o], pa[sa.offset(o)], pb[sb.offset(o)]);
           dst[o] = same ? dst[o] + v : v;
@@ -144,13 +144,13 @@ static Tensor unary_op(Op op, const Tensor& x, F f, D dydx) {
   Tensor y = empty_like_shape(x.shape());
   const float* px = x.data();
   float* py = y.data();
-  parallel_for(x.numel(), kGrain, [&](int64_t begin, int64_t end) {
+  parallel_for(x.numel(), kElementwiseGrain, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) py[i] = f(px[i]);
   });
   record(y, op, {x}, [x, dydx](TensorImpl& out) {
     float* gx = grad_or_null(x);
     const float *g = out.grad.data(), *px = x.data(), *py = out.data.data();
-    parallel_for(x.numel(), kGrain, [&](int64_t begin, int64_t end) {
+    parallel_for(x.numel(), kElementwiseGrain, [&](int64_t begin, int64_t end) {
       for (int64_t i = begin; i < end; ++i) gx[i] += g[i] * dydx(px[i], py[i]);
     });
   });

@@ -15,7 +15,7 @@
 
 namespace qloss {
 
-static constexpr int64_t kGrain = 1 << 14;
+static constexpr int64_t kReduceGrain = 1 << 14;
 static constexpr int64_t kInnerBlock = 256;
 
 struct AxisSplit {
@@ -77,7 +77,7 @@ static Tensor record_total(Op op, const Tensor& x, double total, double divisor)
   record(y, op, {x}, [x, divisor](TensorImpl& out) {
     float* gx = grad_or_null(x);
     const float g = float(out.grad[0] / divisor);
-    parallel_for(x.numel(), kGrain, [&](int64_t begin, int64_t end) {
+    parallel_for(x.numel(), kReduceGrain, [&](int64_t begin, int64_t end) {
       for (int64_t i = begin; i < end; ++i) gx[i] += g;
     });
   });
@@ -87,12 +87,12 @@ static Tensor record_total(Op op, const Tensor& x, double total, double divisor)
 // y = (sum of all x) / divisor, from chunk partials added in chunk order.
 static Tensor sum_all(Op op, const Tensor& x, double divisor) {
   const int64_t n = x.numel();
-  std::vector<double> partial(size_t(chunk_count(n, kGrain)), 0.0);
+  std::vector<double> partial(size_t(chunk_count(n, kReduceGrain)), 0.0);
   const float* px = x.data();
-  parallel_for(n, kGrain, [&](int64_t begin, int64_t end) {
+  parallel_for(n, kReduceGrain, [&](int64_t begin, int64_t end) {
     double acc = 0.0;
     for (int64_t i = begin; i < end; ++i) acc += px[i];
-    partial[size_t(begin / kGrain)] = acc;
+    partial[size_t(begin / kReduceGrain)] = acc;
   });
   double total = 0.0;
   for (double p : partial) total += p;
@@ -141,7 +141,7 @@ MaxResult max(const Tensor& x, int axis, bool keepdim) {
   const float* px = x.data();
   float* py = r.values.data();
   int64_t* pi = r.indices.data.data();
-  parallel_for(s.outer * s.inner, kGrain / 16, [&](int64_t begin, int64_t end) {
+  parallel_for(s.outer * s.inner, kReduceGrain / 16, [&](int64_t begin, int64_t end) {
     for (int64_t j = begin; j < end; ++j) {
       const int64_t o = j / s.inner, i = j % s.inner;
       const float* col = px + o * s.axis * s.inner + i;
@@ -159,7 +159,7 @@ MaxResult max(const Tensor& x, int axis, bool keepdim) {
   record(r.values, Op::max, {x}, [x, s, arg = std::move(arg)](TensorImpl& out) {
     float* gx = grad_or_null(x);
     const float* g = out.grad.data();
-    parallel_for(s.outer * s.inner, kGrain, [&](int64_t begin, int64_t end) {
+    parallel_for(s.outer * s.inner, kReduceGrain, [&](int64_t begin, int64_t end) {
       for (int64_t j = begin; j < end; ++j) {
         const int64_t o = j / s.inner, i = j % s.inner;
         gx[(o * s.axis + arg[size_t(j)]) * s.inner + i] += g[j];

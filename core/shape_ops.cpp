@@ -11,7 +11,7 @@
 
 namespace qloss {
 
-static constexpr int64_t kGrain = 1 << 15;
+static constexpr int64_t kShapeGrain = 1 << 15;
 
 Tensor reshape(const Tensor& x, std::vector<int64_t> dims) {
   auto dims_str = [&] {
@@ -39,7 +39,7 @@ Tensor reshape(const Tensor& x, std::vector<int64_t> dims) {
   record(y, Op::reshape, {x}, [x](TensorImpl& out) {
     float* gx = grad_or_null(x);
     const float* g = out.grad.data();
-    parallel_for(x.numel(), kGrain, [&](int64_t b, int64_t e) {
+    parallel_for(x.numel(), kShapeGrain, [&](int64_t b, int64_t e) {
       for (int64_t i = b; i < e; ++i) gx[i] += g[i];
     });
   });
@@ -76,13 +76,13 @@ Tensor permute(const Tensor& x, const std::vector<int>& dims) {
   });
   const float* px = x.data();
   float* py = y.data();
-  parallel_for(y.numel(), kGrain, [&](int64_t b, int64_t e) {
+  parallel_for(y.numel(), kShapeGrain, [&](int64_t b, int64_t e) {
     for (int64_t o = b; o < e; ++o) py[o] = px[src[size_t(o)]];
   });
   record(y, Op::permute, {x}, [x, src = std::move(src)](TensorImpl& out) {
     float* gx = grad_or_null(x);  // a permutation: every x element receives exactly one gradient
     const float* g = out.grad.data();
-    parallel_for(int64_t(src.size()), kGrain, [&](int64_t b, int64_t e) {
+    parallel_for(int64_t(src.size()), kShapeGrain, [&](int64_t b, int64_t e) {
       for (int64_t o = b; o < e; ++o) gx[src[size_t(o)]] += g[o];
     });
   });
@@ -107,7 +107,7 @@ struct AxisBlock {
   // For each outer index the block is one contiguous run of len * inner values on both sides.
   void copy(const float* src, float* dst, bool accumulate) const {
     const int64_t run = len * inner;
-    parallel_for(outer, std::max<int64_t>(1, kGrain / std::max<int64_t>(1, run)), [&](int64_t b, int64_t e) {
+    parallel_for(outer, std::max<int64_t>(1, kShapeGrain / std::max<int64_t>(1, run)), [&](int64_t b, int64_t e) {
       for (int64_t o = b; o < e; ++o) {
         const float* s = src + (o * src_axis + src_at) * inner;
         float* d = dst + (o * dst_axis + dst_at) * inner;

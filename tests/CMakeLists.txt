@@ -7,12 +7,22 @@ target_link_libraries(qloss_test_main PUBLIC doctest::doctest)
 target_compile_definitions(qloss_test_main PUBLIC
   QLOSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   QLOSS_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+# The suites' precompiled headers (QLOSS_PCH, top-level CMakeLists.txt) add doctest's. test_main.cpp
+# includes doctest a second time with DOCTEST_CONFIG_IMPLEMENT, which doctest's header is made for:
+# its implementation half is outside its include guard.
+if(QLOSS_PCH)
+  target_link_libraries(qloss_test_main PUBLIC qloss_core_base)
+  target_precompile_headers(qloss_test_main PRIVATE ${QLOSS_PCH_HEADERS} <doctest/doctest.h>)
+endif()
 
 # qloss_add_test(NAME LIBS lib... SOURCES file...)
 function(qloss_add_test name)
   cmake_parse_arguments(T "" "" "LIBS;SOURCES" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE qloss_test_main ${T_LIBS})
+  if(QLOSS_PCH)
+    target_precompile_headers(${name} REUSE_FROM qloss_test_main)
+  endif()
   doctest_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES SKIP_RETURN_CODE 77)  # test_util.h: skip()
 endfunction()
 

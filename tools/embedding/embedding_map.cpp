@@ -13,10 +13,10 @@ namespace qloss {
 
 namespace {
 
-constexpr int kWidth = 900, kHeight = 620, kSupersample = 2;
+constexpr int kWidth = 900, kHeight = 620;
 constexpr int kLeft = 40, kTop = 50, kPlot = 540;  // the square plot's corner and side
 constexpr int kLegend = kLeft + kPlot + 30, kLegendRow = 18;
-constexpr Rgb kText{20, 20, 20}, kFrame{90, 90, 90}, kGrid{225, 225, 225};
+constexpr Rgb kFrame{90, 90, 90}, kGrid{225, 225, 225};
 
 // Marker `shape` (0 disc, 1 square, 2 diamond) of radius r pixels at (x, y); ring: a black outline.
 void marker(Image& img, double x, double y, double r, int shape, Rgb colour, bool ring) {

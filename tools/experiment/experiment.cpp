@@ -164,7 +164,7 @@ std::vector<std::pair<std::string, double>> summary(const std::vector<ShapeMetri
           {"corner_recall_1pct_median", median_defined(column(m, &ShapeMetrics::corner_recall_1pct))}};
 }
 
-std::string cell(double x) { return std::isnan(x) ? "—" : number_text(x, "%.3g"); }
+std::string table_cell(double x) { return std::isnan(x) ? "—" : number_text(x, "%.3g"); }
 
 // The figure's shapes: 4 spread over the block (all when fewer).
 std::vector<size_t> figure_shapes(size_t n) {
@@ -384,7 +384,7 @@ int run_table1(const ExperimentOptions& o) {
       csv += block_names[b] + "," + r.row->id + "," + r.row->label + "," + number_text(r.row->lr) + ",\"" + r.weights +
              "\"," + std::to_string(r.epochs) + "," + number_text(r.seconds, "%.1f");
       for (const auto& [name, value] : s) {
-        md << " " << cell(value) << " |";
+        md << " " << table_cell(value) << " |";
         csv.append(",").append(number_text(value, "%.6g"));  // not "," + ...: GCC 12's -Wrestrict false alarm
       }
       md << " " << format_duration(r.seconds) << " |\n";

@@ -15,8 +15,6 @@ namespace {
 constexpr int kTileWidth = 300, kTileHeight = 220;  // one view of one shape, title strip included
 constexpr int kTileTitle = 16;                       // the strip above each drawing
 constexpr int kHeader = 30;                          // the overall title (when there is one)
-constexpr int kSupersample = 2;                      // drawn 2x2 larger, then averaged
-constexpr Rgb kText{20, 20, 20}, kRule{200, 200, 200};
 
 Image render_tile(const GridRow& row, const View& view) {
   Canvas canvas(kTileWidth * kSupersample, (kTileHeight - kTileTitle) * kSupersample);

@@ -14,10 +14,8 @@ namespace {
 
 constexpr int kCaption = 28;                             // the strip under each drawing
 constexpr int kDrawHeight = kFigureCellHeight - kCaption;
-constexpr int kSupersample = 2;
 constexpr int kScale = 2;                                // text scale
 constexpr double kMargin = 0.03, kMaxZoom = 4.0;
-constexpr Rgb kText{20, 20, 20}, kRule{200, 200, 200};
 
 // The zoom and centre that show every vertex and point of column c (figure_grid.h).
 void frame_column(const FigureGrid& g, size_t c, Canvas& canvas) {

@@ -17,6 +17,10 @@ struct Rgb {
 
 inline constexpr Rgb kWhite{255, 255, 255};
 inline constexpr Rgb kBlack{0, 0, 0};
+// The figures' text and rules, and their anti-aliasing: drawn kSupersample times larger, then
+// averaged (downsample).
+inline constexpr Rgb kText{20, 20, 20}, kRule{200, 200, 200};
+inline constexpr int kSupersample = 2;
 
 struct Image {
   int width = 0, height = 0;

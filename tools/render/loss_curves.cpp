@@ -19,8 +19,7 @@ namespace {
 constexpr int kWidth = 900, kHeight = 560;
 constexpr int kLeft = 84, kRight = 716, kTop = 48, kBottom = 496;  // the plot area
 constexpr int kLegend = 734;                                        // left edge of the legend
-constexpr int kSupersample = 2;
-constexpr Rgb kText{20, 20, 20}, kFrame{90, 90, 90}, kGrid{222, 222, 222}, kMinorGrid{240, 240, 240};
+constexpr Rgb kFrame{90, 90, 90}, kGrid{222, 222, 222}, kMinorGrid{240, 240, 240};
 
 // One line of the plot: the positive, finite values of one column against their epochs.
 struct Curve {
