@@ -20,9 +20,11 @@ namespace qloss {
 
 namespace fs = std::filesystem;
 
-// --time-budget: "90s", "6m", "1h30m", "2h" or plain seconds ("400"); 0 for "" (no budget).
-static double duration_flag(const std::string& text) {
+// A duration flag (--time-budget, --checkpoint-every): "90s", "6m", "1h30m", "2h" or plain seconds
+// ("400"), at least `least` seconds; 0 for "" (not given).
+static double duration_flag(const std::string& text, const std::string& flag, double least) {
   if (text.empty()) return 0.0;
+  const std::string bad = flag + " must be like 90s, 6m or 1h30m, got '" + text + "'";
   double seconds = 0.0;
   size_t at = 0;
   while (at < text.size()) {
@@ -33,23 +35,30 @@ static double duration_flag(const std::string& text) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || value < 0) throw UsageError("--time-budget must be like 90s, 6m or 1h30m, got '" + text + "'");
+    if (used == 0 || value < 0) throw UsageError(bad);
     at += used;
     const char unit = at < text.size() ? text[at] : 's';
-    if (unit != 'h' && unit != 'm' && unit != 's')
-      throw UsageError("--time-budget must be like 90s, 6m or 1h30m, got '" + text + "'");
+    if (unit != 'h' && unit != 'm' && unit != 's') throw UsageError(bad);
     seconds += value * (unit == 'h' ? 3600.0 : unit == 'm' ? 60.0 : 1.0);
     if (at < text.size()) ++at;
   }
-  if (!(seconds >= 1.0 && seconds <= 1e9)) throw UsageError("--time-budget must be between 1s and 1e9 s, got '" + text + "'");
+  if (!(seconds >= least && seconds <= 1e9))
+    throw UsageError(flag + " must be between " + (least > 0 ? "1s" : "0") + " and 1e9 s, got '" + text + "'");
   return seconds;
+}
+
+// --checkpoint-every off|DURATION (0: after every step); the default for "" (not given).
+static double checkpoint_every_flag(const std::string& text) {
+  if (text.empty()) return kCheckpointEveryDefault;
+  if (text == "off") return -1.0;
+  return duration_flag(text, "--checkpoint-every", 0.0);
 }
 
 static const char* kTrainUsage =
     "usage: qloss train --data DIR[,DIR...] [--preset lite|paper] [--loss chamfer=1,quadric=1,...] [--epochs E] [--batch B]\n"
     "                   [--time-budget T] [--lr LR] [--lr-step S|P%] [--lr-decay G] [--augment] [--seed S] [--threads T]\n"
-    "                   [--kernels plain|fast] [--init-from DIR] [--out RUN_DIR]\n"
-    "       qloss train --resume RUN_DIR [--epochs E] [--threads T]";
+    "                   [--kernels plain|fast] [--init-from DIR] [--checkpoint-every T|off] [--out RUN_DIR]\n"
+    "       qloss train --resume RUN_DIR [--epochs E] [--threads T] [--checkpoint-every T|off]";
 
 static const char* kTrainHelp =
     "Train the DG-AtlasNet auto-encoder on a prepared dataset (qloss prep).\n\n%s\n\n"
@@ -97,12 +106,20 @@ static const char* kTrainHelp =
     "                      (qloss bench --kernels plain, 2 threads, docs/performance.md);\n"
     "                      fast (default): the fused kernels of nn/fast/, the same model to rounding.\n"
     "                      Each tier is deterministic; a run keeps its tier (config.json)\n"
+    "  --checkpoint-every T  save last.safetensors mid-epoch too, at most every T (90s, 10m, 1h; 0: after\n"
+    "                      every step; off: at epoch ends and stops only). Default 10m: a crash or kill -9\n"
+    "                      loses at most 10 minutes of training, for one checkpoint write per 10 minutes\n"
+    "                      (the paper preset's 0.5 GB: seconds, under 1 %%; the lite preset's 10 MB: nothing).\n"
+    "                      It changes when last.safetensors is written, never what is trained\n"
     "  --out RUN_DIR       where to write (default runs/train); must not hold a run already\n"
     "  --resume RUN_DIR    continue an interrupted run exactly where it stopped\n\n"
     "RUN_DIR gets config.json, metrics.csv (per epoch: lr, train and test loss per term),\n"
     "timing.csv and last.safetensors (the model after the last epoch: every command uses it; no\n"
-    "\"best\" epoch is picked by the test loss). Ctrl-C saves last.safetensors and exits\n"
-    "(code 130); --resume then continues bit-identically to a run never interrupted. Every file is\n"
+    "\"best\" epoch is picked by the test loss). Ctrl-C, SIGTERM (kill, Slurm's scancel and time limit,\n"
+    "docker stop, a preemption) and SIGUSR1 (Slurm's --signal) let the step in flight finish, save\n"
+    "last.safetensors, print how to continue and exit with 128 + the signal (130, 143, 138); a second\n"
+    "signal ends the process at once. --resume then continues bit-identically to a run never\n"
+    "interrupted, as it does from a --checkpoint-every checkpoint. Every file is\n"
     "written atomically, so a run killed at any moment (a crash, kill -9, a power cut) resumes the same\n"
     "way from its last checkpoint. A NaN or Inf in a loss term, a gradient or a parameter stops\n"
     "training (exit code 1) with a message naming the step and the term or parameter; no checkpoint\n"
@@ -111,7 +128,8 @@ static const char* kTrainHelp =
     "training runs RUN_DIR is locked (RUN_DIR/.lock): a second train on it refuses to start.\n\n"
     "Under mpirun, qloss-mpi train shards every batch over the ranks (the README's \"Training on several\n"
     "machines\"): --batch is the global batch and must be a multiple of the rank count; DIR and RUN_DIR\n"
-    "must be readable by every rank; rank 0 alone writes RUN_DIR and evaluates the test split.\n";
+    "must be readable by every rank; rank 0 alone writes RUN_DIR and evaluates the test split. A signal\n"
+    "to any rank stops every rank after the same step, and rank 0 saves.\n";
 
 // "A,B,C" -> {"A", "B", "C"}; an empty item is a usage error naming `flag`.
 std::vector<std::string> comma_list(const std::string& text, const char* flag) {
@@ -154,7 +172,7 @@ static TrainConfig config_from_flags(Args& a) {
   } catch (const Error& e) {
     throw UsageError(e.what());
   }
-  c.time_budget = duration_flag(a.text("time-budget", ""));
+  c.time_budget = duration_flag(a.text("time-budget", ""), "--time-budget", 1.0);
   c.epochs = a.integer("epochs", c.time_budget > 0 ? 1000000 : 100, c.time_budget > 0 ? 1 : 0, 1000000);
   c.batch = a.integer("batch", 16, 2, 100000);
   c.lr = a.real("lr", c.weights.quadric != 0.0 ? 1e-4 : 1e-3, 1e-12, 10.0);
@@ -232,6 +250,8 @@ static int train_command(int argc, char** argv) {
     c = config_from_flags(a);
   }
   const int64_t threads = a.integer("threads", num_threads(), 1, 1024);
+  const std::string checkpoint_every = a.text("checkpoint-every", "");  // "": the default, or config.json's
+  const double every = checkpoint_every_flag(checkpoint_every);
   const int64_t stop_after_steps = a.integer("stop-after-steps", 0, 0, std::numeric_limits<int64_t>::max());
   const auto [inject, inject_step] = inject_nan_flag(a.text("inject-nan", ""));
   // After every flag: "--augment word" gives the word back as a positional.
@@ -240,7 +260,7 @@ static int train_command(int argc, char** argv) {
     try {
       a.finish();
     } catch (const UsageError& e) {
-      throw UsageError(std::string(e.what()) + " (with --resume only --epochs and --threads may be given)");
+      throw UsageError(std::string(e.what()) + " (with --resume only --epochs, --threads and --checkpoint-every may be given)");
     }
     const fs::path cfg = fs::path(dir) / "config.json";
     if (!fs::exists(cfg)) throw Error(cfg.string() + ": no such file (is " + dir + " a run folder of qloss train?)");
@@ -274,6 +294,7 @@ static int train_command(int argc, char** argv) {
                   "see the same RUN_DIR)");
   }
   c.threads = threads;
+  if (!checkpoint_every.empty()) c.checkpoint_every = every;
   c.stop_after_steps = stop_after_steps;
   c.inject_nan = inject;
   c.inject_nan_step = inject_step;

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "core/io/safetensors.h"
 #include "tests/fault_env.h"
 #include "tests/test_util.h"
 
@@ -49,6 +50,30 @@ inline std::string train_flags(const std::string& data, const std::string& out, 
   return "train --data " + data + " --out " + out + " --epochs " + std::to_string(epochs) +
          " --preset lite --k 4 --latent 16 --patches 4 --points 24 --loss chamfer=1,quadric=1,l1=0.1"
          " --batch 3 --lr-step 2 --augment --seed 7 --threads 1";
+}
+
+// A wrapper for a command line (before the program and its arguments; also mpirun's, before
+// qloss-mpi): it runs the program in its own process (exec: the same pid) and, from the background,
+// sends it `signal` (TERM, USR1, INT) once RUN/metrics.csv has `lines` lines (its header and
+// lines - 1 epochs) — only on rank `rank` of an mpirun job unless `rank` is "all". The wait is for
+// the file, not for a time, so it holds on a loaded machine; which step the signal lands in is not
+// known.
+inline std::string signal_wrapper(const std::string& signal, int lines, const std::string& run,
+                                  const std::string& rank = "all") {
+  const std::string script = temp_dir("signal_wrapper") + "/signal_when.sh";
+  std::ofstream(script) << "sig=$1 lines=$2 file=$3 rank=$4; shift 4\n"
+                           "if [ \"$rank\" = all ] || [ \"$rank\" = \"$OMPI_COMM_WORLD_RANK\" ]; then\n"
+                           "  (while kill -0 $$ 2>/dev/null && [ \"$(cat \"$file\" 2>/dev/null | wc -l)\" -lt \"$lines\" ]; do\n"
+                           "     sleep 0.02; done; kill -s \"$sig\" $$ 2>/dev/null) >/dev/null 2>&1 &\n"
+                           "fi\n"
+                           "exec \"$@\"\n";
+  return "sh " + shell_quoted(script) + " " + signal + " " + std::to_string(lines) + " " +
+         shell_quoted(run + "/metrics.csv") + " " + rank;
+}
+
+// The epoch a run folder's last.safetensors continues in (0-based), from its metadata.
+inline int64_t checkpoint_epoch(const std::string& run) {
+  return std::stoll(load_safetensors(run + "/last.safetensors").metadata.at("epoch"));
 }
 
 // Every file of a dataset folder except manifest.tsv (it records timings), by name.

@@ -1,10 +1,12 @@
 // test_mpi.cpp: qloss-mpi under mpirun (issue #17, loopback, --oversubscribe) on the tiny setup of
 // tiny_dataset.h: R = 1, 2 and 4 ranks byte-identical to one process at the same global batch
 // (checkpoints and metrics.csv), whatever the gradient buckets; --resume across rank counts, also
-// byte-identical; a killed rank.
+// byte-identical; a killed rank; SIGTERM to one rank or to all.
 // Registered only when qloss-mpi is built (tests/tools/CMakeLists.txt).
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <sstream>
 #include <tuple>
@@ -118,6 +120,35 @@ TEST_CASE("mpi: a killed rank ends the job non-zero, and --resume continues bit-
     REQUIRE(fs::exists(run + "/last.safetensors"));
     CHECK(bytes_of(run + "/last.safetensors") != bytes_of(base + "/whole/last.safetensors"));  // it died early
     train_mpi(2, "train --resume " + run + " --threads 1");
+    CHECK(bytes_of(run + "/metrics.csv") == bytes_of(base + "/whole/metrics.csv"));
+    CHECK(bytes_of(run + "/last.safetensors") == bytes_of(base + "/whole/last.safetensors"));
+  }
+}
+
+// SIGTERM (Slurm's scancel or time limit signals every task; a preemption may reach one) to rank 1
+// alone, then to both ranks, from outside once epoch 1 is in metrics.csv: every rank stops after
+// the same step (a rank that went on would wait forever in the next step's sums), rank 0 saves and
+// says how to continue, the job exits 143; --resume on 1 rank and on 2 continues to the bytes of
+// one process never interrupted.
+TEST_CASE("mpi: SIGTERM to one rank or to all stops every rank after the same step, and --resume is bit-identical") {
+  const std::string data = tiny_dataset("mpi_term"), base = temp_dir("mpi_term");
+  int64_t epochs = 0;
+  for (const std::string rank : {"1", "all"}) {
+    CAPTURE(rank);
+    const std::string run = base + "/rank_" + rank;
+    const Ran r = run_mpi(2, mpi_flags(data, run, 1000), "", signal_wrapper("TERM", 2, run, rank));
+    INFO(r.output);
+    CHECK(r.code == 128 + SIGTERM);
+    CHECK(r.output.find("SIGTERM: saved " + run + "/last.safetensors; continue with: qloss train --resume " + run +
+                        " (or on any number of ranks R: mpirun -n R qloss-mpi train --resume " + run + ")") !=
+          std::string::npos);
+    epochs = std::max(epochs, checkpoint_epoch(run) + 1);
+  }
+  train_mpi(1, mpi_flags(data, base + "/whole", int(epochs)));
+  for (const auto& [rank, ranks] : {std::pair{"1", 1}, std::pair{"all", 2}}) {
+    CAPTURE(ranks);
+    const std::string run = base + "/rank_" + rank;
+    train_mpi(ranks, "train --resume " + run + " --threads 1 --epochs " + std::to_string(epochs));
     CHECK(bytes_of(run + "/metrics.csv") == bytes_of(base + "/whole/metrics.csv"));
     CHECK(bytes_of(run + "/last.safetensors") == bytes_of(base + "/whole/last.safetensors"));
   }

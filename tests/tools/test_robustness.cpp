@@ -6,7 +6,8 @@
 // moment, and the resumed run must end with the bytes of a run never interrupted. An interrupted
 // `qloss prep` run again must skip what is complete and remake the rest, and give the bytes of a
 // prep never interrupted (generated meshes, and real ABC meshes when ../shared has them; skipped
-// otherwise). A NaN planted in a loss,
+// otherwise). A run with --checkpoint-every killed after a mid-epoch checkpoint resumes from it to
+// the same bytes; SIGTERM and SIGUSR1 save and stop as Ctrl-C does. A NaN planted in a loss,
 // a gradient or a parameter (--inject-nan, train_step.h) must stop training naming the step and
 // the tensor, and leave the last good checkpoint. Degenerate meshes must be dropped at prep.
 #include <doctest/doctest.h>
@@ -71,6 +72,72 @@ TEST_CASE("crash: qloss train killed at any point, even mid-checkpoint, resumes 
   REQUIRE_MESSAGE(done.code == 0, done.output);
   CHECK(bytes_of(cut + "/metrics.csv") == bytes_of(whole + "/metrics.csv"));
   CHECK(bytes_of(cut + "/last.safetensors") == bytes_of(whole + "/last.safetensors"));
+}
+
+// --checkpoint-every 0 saves after every step but an epoch's last, so the atomic writes are known:
+// fresh, 1 config.json, 2 the first last.safetensors, 3 metrics.csv, 4 timing.csv, 5 - 8 after
+// steps 1 - 4 (5 batches of 3 an epoch), then epoch 1's 9 metrics.csv, 10 timing.csv, 11
+// last.safetensors; resumed, 1 metrics.csv, 2 timing.csv, then a checkpoint after each step.
+TEST_CASE("crash: killed after a --checkpoint-every checkpoint, qloss train resumes from it bit-identical") {
+  const std::string data = tiny_dataset("crash_every"), base = temp_dir("crash_every");
+  const std::string whole = base + "/whole", cut = base + "/cut";
+  REQUIRE(run_qloss(train_flags(data, whole)).code == 0);  // the default: no checkpoint mid-epoch here
+  struct Kill {
+    const char* crash;
+    int64_t epoch, position;  // where the checkpoint left continues
+  };
+  // 100 bytes into the checkpoint after step 3; resumed (epoch 1, batch 3: writes 3 and 4 after
+  // steps 3 and 4, 5 - 7 epoch 1's end, 8 after step 6), just before the rename of the one after
+  // step 7 (epoch 2, batch 2): step 6's is left.
+  const Kill kills[] = {{"7:100", 0, 2}, {"9:rename", 1, 1}};
+  bool first = true;
+  for (const Kill& k : kills) {
+    const std::string env = std::string("QLOSS_TEST_CRASH=") + k.crash;
+    const Ran r = first ? run_qloss(train_flags(data, cut) + " --checkpoint-every 0", env)
+                        : run_qloss("train --threads 1 --resume " + cut, env);  // config.json keeps the setting
+    CHECK_MESSAGE(r.code == 128 + SIGKILL, k.crash, "\n", r.output);
+    const auto meta = load_safetensors(cut + "/last.safetensors").metadata;
+    CHECK_MESSAGE(std::stoll(meta.at("epoch")) == k.epoch, k.crash);
+    CHECK_MESSAGE(std::stoll(meta.at("position")) == k.position, k.crash);
+    first = false;
+  }
+  const Ran done = run_qloss("train --threads 1 --resume " + cut + " --checkpoint-every off");
+  REQUIRE_MESSAGE(done.code == 0, done.output);
+  CHECK(bytes_of(cut + "/metrics.csv") == bytes_of(whole + "/metrics.csv"));
+  CHECK(bytes_of(cut + "/last.safetensors") == bytes_of(whole + "/last.safetensors"));
+  CHECK(bytes_of(cut + "/config.json").find("\"checkpoint_every\": \"off\"") != std::string::npos);
+}
+
+// SIGTERM (kill, scancel, docker stop) and SIGUSR1 (Slurm's --signal), sent from outside once
+// epoch 1 is in metrics.csv, to a run of 1000 epochs: the step in flight finishes, last.safetensors
+// is saved (the bytes a stop after that step by --stop-after-steps saves), the exit code is 128 + the signal with a line saying how to continue, and --resume to
+// one epoch past the stop ends with the bytes of a run of that many epochs never interrupted.
+TEST_CASE("preemption: SIGTERM or SIGUSR1 to qloss train saves, exits 128 + the signal, and resumes bit-identical") {
+  const std::string data = tiny_dataset("preempt"), base = temp_dir("preempt");
+  for (const auto& [name, signal] : {std::pair{"TERM", SIGTERM}, std::pair{"USR1", SIGUSR1}}) {
+    CAPTURE(name);
+    const std::string run = base + "/" + name;
+    const Ran r = run_shell("exec " + signal_wrapper(name, 2, run) + " " + shell_quoted(QLOSS_BINARY) + " " +
+                            train_flags(data, run, 1000));
+    INFO(r.output);
+    REQUIRE(r.code == 128 + signal);
+    CHECK(r.output.find(std::string("SIG") + name + ": saved " + run + "/last.safetensors; continue with: qloss train --resume " +
+                        run + "\n") != std::string::npos);
+    // Saved after the step in flight: what --stop-after-steps (as Ctrl-C) saves at that step. (A
+    // signal during a test pass stops at the next epoch's start, with that epoch's checkpoint.)
+    const auto meta = load_safetensors(run + "/last.safetensors").metadata;
+    if (meta.at("position") != "0") {
+      const std::string same = base + "/stopped_" + name;
+      REQUIRE(run_qloss(train_flags(data, same, 1000) + " --stop-after-steps " + meta.at("global_step")).code == 130);
+      CHECK(bytes_of(same + "/last.safetensors") == bytes_of(run + "/last.safetensors"));
+    }
+    const int64_t epochs = checkpoint_epoch(run) + 1;
+    REQUIRE(run_qloss("train --threads 1 --resume " + run + " --epochs " + std::to_string(epochs)).code == 0);
+    const std::string whole = base + "/whole_" + name;
+    REQUIRE(run_qloss(train_flags(data, whole, int(epochs))).code == 0);
+    CHECK(bytes_of(run + "/metrics.csv") == bytes_of(whole + "/metrics.csv"));
+    CHECK(bytes_of(run + "/last.safetensors") == bytes_of(whole + "/last.safetensors"));
+  }
 }
 
 TEST_CASE("crash: qloss prep killed mid-sample and run again skips the complete samples, remakes the rest") {

@@ -6,8 +6,9 @@
 // the ordinary command, which then shards every batch over the ranks (tools/train/trainer.cpp,
 // tools/bench.cpp).
 //
-// Exit codes as qloss's: 0 success, 1 failure, 2 usage error, 130 interrupted (a checkpoint was
-// written). A rank that fails prints its message (rank 0 as qloss does; the others with their rank;
+// Exit codes as qloss's: 0 success, 1 failure, 2 usage error, 128 + the signal when Ctrl-C, SIGTERM
+// or SIGUSR1 to any rank stopped training (every rank after the same step; a checkpoint was written:
+// tools/train/trainer.h). A rank that fails prints its message (rank 0 as qloss does; the others with their rank;
 // usage errors, the same on every rank, by rank 0 alone) and ends the whole job with
 // MPI_Abort(code): the other ranks may be waiting in a sum that would never complete. A rank that
 // dies (killed, crashed) is mpirun's to report: it ends the job with a non-zero status and names
@@ -23,6 +24,7 @@
 
 #include "tools/commands.h"
 #include "tools/mpi/mpi_comm.h"
+#include "tools/train/trainer.h"
 
 namespace {
 
@@ -52,8 +54,10 @@ void print_help() {
       "Commands:\n",
       kUsage);
   for (const Command* c : kCommands) std::printf("  %-14s  %s\n", c->name, c->summary);
-  std::printf("\nExit codes: 0 success, 1 failure, 2 usage error, 130 interrupted; a failing or dying rank ends\n"
-              "the job (non-zero) with its message.\n");
+  std::printf("\nA SIGTERM or SIGUSR1 (Slurm's scancel, time limit, --signal) or Ctrl-C to any rank stops every\n"
+              "rank after the same step; rank 0 saves the checkpoint.\n"
+              "Exit codes: 0 success, 1 failure, 2 usage error, 130 / 143 / 138 stopped by SIGINT / SIGTERM /\n"
+              "SIGUSR1 (resumable); a failing or dying rank ends the job (non-zero) with its message.\n");
 }
 
 }  // namespace
@@ -78,7 +82,7 @@ int main(int argc, char** argv) {
   }
   std::fflush(stdout);
   std::fflush(stderr);
-  if (code != 0 && code != 130) {  // end the job: the other ranks may be waiting in a sum
+  if (code != 0 && !qloss::stopped_by_signal(code)) {  // end the job: the other ranks may be waiting in a sum
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     // Rank 0 first: a usage error comes on every rank at once, and simultaneous aborts garble

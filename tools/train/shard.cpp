@@ -1,6 +1,7 @@
 // shard.cpp: the checks and the agreed stop of data-parallel training (shard.h).
 #include "tools/train/shard.h"
 
+#include <csignal>
 #include <string>
 
 #include "core/batch_comm.h"
@@ -19,10 +20,14 @@ void check_shards(int64_t batch, int64_t shapes, int ranks) {
                      std::to_string(ranks) + " ranks; choose another --batch or fewer ranks");
 }
 
-bool any_rank_stops(bool stop) {
-  double flag = stop ? 1.0 : 0.0;
-  if (batch_comm().size() > 1) batch_comm().sum(&flag, 1);
-  return flag > 0.0;
+int any_rank_stops(int signal) {
+  const int order[3] = {SIGTERM, SIGUSR1, SIGINT};
+  double asked[3];  // how many ranks were asked to stop by each
+  for (int i = 0; i < 3; ++i) asked[i] = signal == order[i] ? 1.0 : 0.0;
+  if (batch_comm().size() > 1) batch_comm().sum(asked, 3);
+  for (int i = 0; i < 3; ++i)
+    if (asked[i] > 0.0) return order[i];
+  return 0;
 }
 
 }  // namespace qloss

@@ -18,8 +18,10 @@ inline Shard shard_of(int64_t m, int rank, int ranks) { return {rank * m / ranks
 // UsageError when `batch` cannot be split over `ranks` for an epoch of `shapes` shapes.
 void check_shards(int64_t batch, int64_t shapes, int ranks);
 
-// Whether any rank was asked to stop (Ctrl-C, --stop-after-steps): all stop at the same step. (The
-// loss values need no sum: every rank's are the whole batch's, core's batch_mean.)
-bool any_rank_stops(bool stop);
+// The signal some rank was asked to stop by (SIGINT: Ctrl-C or --stop-after-steps; SIGTERM;
+// SIGUSR1), 0 when none was — `signal` is this rank's: all stop at the same step, with the same exit
+// code (SIGTERM before SIGUSR1 before SIGINT when ranks got different ones). (The loss values need
+// no sum: every rank's are the whole batch's, core's batch_mean.)
+int any_rank_stops(int signal);
 
 }  // namespace qloss

@@ -46,6 +46,9 @@ std::string config_to_json(const TrainConfig& c) {
   if (c.lr_step_fraction > 0) j.set("lr_step_fraction", Json::number(c.lr_step_fraction));
   j.set("lr_decay", Json::number(c.lr_decay));
   j.set("weight_decay", Json::number(c.weight_decay));
+  // absent: the default; "off" or seconds
+  if (c.checkpoint_every != kCheckpointEveryDefault)
+    j.set("checkpoint_every", c.checkpoint_every < 0 ? Json::string("off") : Json::number(c.checkpoint_every));
   j.set("augment", Json::boolean(c.augment));
   j.set("seed", Json::integer(c.seed));
   if (!c.calibration.empty()) j.set("calibration", Json::string(c.calibration));
@@ -127,6 +130,9 @@ TrainConfig config_from_json(const std::string& text, const std::string& path) {
     if (j.find("lr_step_fraction")) c.lr_step_fraction = real_in(j, "lr_step_fraction", 1e-6, 1.0);
     c.lr_decay = real_in(j, "lr_decay", 0.0, 1.0);
     c.weight_decay = real_in(j, "weight_decay", 0.0, 10.0);
+    if (j.find("checkpoint_every"))
+      c.checkpoint_every = j.at("checkpoint_every").is_string() ? (choice(j, "checkpoint_every", {"off"}), -1.0)
+                                                               : real_in(j, "checkpoint_every", 0.0, 1e9);
     c.augment = j.at("augment").as_bool();
     c.seed = integer_in(j, "seed", 0, std::numeric_limits<int64_t>::max());
   } catch (const Error& e) {

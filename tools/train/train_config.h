@@ -14,6 +14,10 @@
 
 namespace qloss {
 
+// --checkpoint-every's default, 10 minutes: the work a kill -9 or a crash can lose, for a cost of
+// one checkpoint write per 10 minutes (README, "Reliability").
+constexpr double kCheckpointEveryDefault = 600.0;
+
 struct TrainConfig {
   std::string data, out;
   std::vector<std::string> more_data;  // further dataset folders: their train / test splits join data's
@@ -40,6 +44,10 @@ struct TrainConfig {
   // lr_step_fraction of it when that is > 0), writes them into config.json and sets these to 0, so
   // the run is an ordinary one: the same flags with --epochs and --lr-step give the same bytes.
   double time_budget = 0.0, lr_step_fraction = 0.0;
+  // --checkpoint-every: a mid-epoch last.safetensors at most this often, in seconds (0: after every
+  // step; negative: off, only at epoch ends and stops). It changes when files are written, never
+  // what is trained: a run resumed from any of them is bit-identical.
+  double checkpoint_every = kCheckpointEveryDefault;
   bool augment = false;
   int64_t stop_after_steps = 0;  // testing: behave as if Ctrl-C came after this many steps (0: never)
   InjectNan inject_nan = InjectNan::None;  // testing (--inject-nan WHAT@STEP): a NaN planted in ...

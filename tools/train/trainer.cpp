@@ -1,14 +1,17 @@
 // trainer.cpp: the loop — epochs of batches, one train_step each, then the test loss, metrics.csv
-// and a checkpoint; Ctrl-C saves a checkpoint and stops (trainer.h).
+// and a checkpoint; mid-epoch checkpoints (--checkpoint-every); Ctrl-C, SIGTERM and SIGUSR1 save a
+// checkpoint and stop (trainer.h).
 #include "tools/train/trainer.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
+
+#include <signal.h>
 
 #include "core/batch_comm.h"
 #include "core/error.h"
@@ -28,22 +31,38 @@ namespace qloss {
 
 namespace fs = std::filesystem;
 
-// SIGINT asks for a checkpoint and a clean stop while training runs; a second Ctrl-C, the default
-// action (the process ends at once).
-static std::atomic<bool> g_interrupted{false};
+// SIGINT (Ctrl-C), SIGTERM (kill, scancel, docker stop, a preemption) and SIGUSR1 (Slurm's
+// --signal before a time limit) ask for a checkpoint and a clean stop while training runs: the
+// handler only records the signal (SA_RESETHAND: a second one has the default action, the process
+// ends at once). SA_RESTART: a system call the signal lands in (a write of a checkpoint) goes on.
+static volatile std::sig_atomic_t g_stop_signal = 0;
 
-static void on_sigint(int) {
-  g_interrupted = true;
-  std::signal(SIGINT, SIG_DFL);
-}
+static void on_stop_signal(int signal) { g_stop_signal = signal; }
 
-struct SigintGuard {
-  SigintGuard() {
-    g_interrupted = false;
-    std::signal(SIGINT, on_sigint);
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction action {};
+    action.sa_handler = on_stop_signal;
+    action.sa_flags = SA_RESETHAND | SA_RESTART;
+    sigemptyset(&action.sa_mask);
+    for (size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &action, &before_[i]);
   }
-  ~SigintGuard() { std::signal(SIGINT, SIG_DFL); }
+  ~StopSignals() {
+    for (size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &before_[i], nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  static constexpr int kSignals[] = {SIGINT, SIGTERM, SIGUSR1};
+  struct sigaction before_[std::size(kSignals)];
 };
+
+static const char* signal_name(int signal) {
+  return signal == SIGTERM ? "SIGTERM" : signal == SIGUSR1 ? "SIGUSR1" : "interrupted (SIGINT)";
+}
 
 static const std::string& metadata(const std::map<std::string, std::string>& meta, const std::string& key) {
   auto it = meta.find(key);
@@ -103,12 +122,30 @@ int run_training(const TrainConfig& config, bool resume) {
   std::string timing = first_rows(run / "timing.csv", epoch, "epoch,seconds,shapes_per_second\n", false);
   // A checkpoint records where training continues: epoch `at_epoch`, batch `at_position`.
   const fs::path last_path = run / "last.safetensors";
+  auto last_saved = std::chrono::steady_clock::now();  // for --checkpoint-every
   auto save = [&](int64_t at_epoch, int64_t at_position, int64_t at_step) {
     if (!writer) return;
+    last_saved = std::chrono::steady_clock::now();
     save_checkpoint(last_path.string(), model, &opt,
                     {{"epoch", std::to_string(at_epoch)}, {"position", std::to_string(at_position)},
                      {"global_step", std::to_string(at_step)}, {"train_sums", train_sums.encode()},
                      {"qloss_version", QLOSS_VERSION}});
+  };
+
+  // A stop: a signal's or --stop-after-steps' (as Ctrl-C) on this rank; agreed by every rank
+  // (any_rank_stops) after each step and before each epoch, then the line saying how to go on.
+  int64_t steps_here = 0;
+  auto asked_to_stop = [&] {
+    return g_stop_signal ? int(g_stop_signal) : c.stop_after_steps > 0 && steps_here >= c.stop_after_steps ? SIGINT : 0;
+  };
+  auto stopped = [&](int signal) {
+    double saved = 0.0;  // the other ranks wait for rank 0's checkpoint: mpirun ends a job when a rank exits non-zero
+    if (ranks > 1) batch_comm().sum(&saved, 1);
+    if (writer)
+      std::fprintf(stderr, "\n%s: saved %s; continue with: qloss train --resume %s%s\n", signal_name(signal),
+                   last_path.c_str(), c.out.c_str(),
+                   ranks > 1 ? (" (or on any number of ranks R: mpirun -n R qloss-mpi train --resume " + c.out + ")").c_str() : "");
+    return 128 + signal;
   };
 
   if (!resume) save(0, 0, 0);  // so that --resume works from the first step
@@ -117,11 +154,12 @@ int run_training(const TrainConfig& config, bool resume) {
     write_file_atomically((run / "timing.csv").string(), timing);
   }
 
-  const SigintGuard sigint;
-  int64_t steps_here = 0;
+  const StopSignals signals;
   const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   model.train();
   for (; epoch < c.epochs; ++epoch) {
+    // A signal that came during the last epoch's test pass and checkpoint (or loading) stops here.
+    if (const int signal = any_rank_stops(asked_to_stop())) return stopped(signal);
     opt.options.lr = step_lr(c.lr, epoch, c.lr_step, c.lr_decay);
     const std::vector<Variant> order = epoch_order(int64_t(d.train.size()), c.augment, Rng(uint64_t(c.seed), 2).split(uint64_t(epoch)));
     const int64_t batches = int64_t(order.size()) / c.batch + (int64_t(order.size()) % c.batch > 1 ? 1 : 0);
@@ -149,7 +187,7 @@ int run_training(const TrainConfig& config, bool resume) {
       const BatchShard shard{mine.lo, ranks > 1 ? end - first : 0};
       last = train_step(model, opt, t, uv, StepLoss{c.weights, c.reduction, c.l1_reduction, where, shard});
       ++steps_here;
-      const bool stop = any_rank_stops(g_interrupted || (c.stop_after_steps > 0 && steps_here >= c.stop_after_steps));
+      const int stop = any_rank_stops(asked_to_stop());
       train_sums.add(last, last.total.item(), end - first);
       if (writer)
         bar.update(position + 1, loss_text(train_sums, last) + "  " +
@@ -157,11 +195,12 @@ int run_training(const TrainConfig& config, bool resume) {
                    std::max<int64_t>(1, batches / 4));
       if (stop) {
         save(epoch, position + 1, global_step + 1);
-        if (writer)
-          std::fprintf(stderr, "\ninterrupted: saved %s; continue with: qloss train --resume %s\n", last_path.c_str(),
-                       c.out.c_str());
-        return 130;
+        return stopped(stop);
       }
+      // --checkpoint-every: mid-epoch, as a stop saves (the epoch's last step is saved at its end).
+      if (c.checkpoint_every >= 0 && position + 1 < batches &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - last_saved).count() >= c.checkpoint_every)
+        save(epoch, position + 1, global_step + 1);
     }
     position = 0;
     if (!writer) {  // the other ranks go on to the next epoch and wait there for rank 0
@@ -203,5 +242,7 @@ int run_training(const TrainConfig& config, bool resume) {
   if (writer) std::fprintf(stderr, "done: %s (metrics.csv, last.safetensors)\n", c.out.c_str());
   return 0;
 }
+
+bool stopped_by_signal(int code) { return code == 128 + SIGINT || code == 128 + SIGTERM || code == 128 + SIGUSR1; }
 
 }  // namespace qloss
