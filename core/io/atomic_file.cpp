@@ -26,26 +26,31 @@ template <class... Args>
   throw WriteError(s.str());
 }
 
-static void crash_now(std::FILE* f) {
-  std::fflush(f);
-  std::raise(SIGKILL);
-}
-
 AtomicFile::AtomicFile(const std::string& path) : path_(path), tmp_(path + ".tmp") {
   const int64_t index = ++g_atomic_writes;
   if (const char* spec = std::getenv("QLOSS_TEST_CRASH")) {
     char* rest = nullptr;
     const long long k = std::strtoll(spec, &rest, 10);
     if (k == index && rest && *rest == ':') {
-      if (std::strcmp(rest + 1, "rename") == 0)
+      const std::string what = rest + 1, where = what.substr(0, what.find(':'));
+      const std::string signal = where.size() < what.size() ? what.substr(where.size() + 1) : "KILL";
+      crash_signal_ = signal == "TERM" ? SIGTERM : signal == "USR1" ? SIGUSR1 : signal == "INT" ? SIGINT : SIGKILL;
+      if (where == "rename")
         crash_before_rename_ = true;
       else
-        crash_after_ = std::strtoll(rest + 1, nullptr, 10);
+        crash_after_ = std::strtoll(where.c_str(), nullptr, 10);
     }
   }
   file_ = std::fopen(tmp_.c_str(), "wb");
   if (!file_) write_failed("cannot write '", path_, "': cannot create '", tmp_, "': ", std::strerror(errno));
-  if (crash_after_ == 0) crash_now(file_);
+  if (crash_after_ == 0) crash();
+}
+
+void AtomicFile::crash() {
+  std::fflush(file_);
+  std::raise(crash_signal_);  // SIGKILL does not return; a signal with a handler does, and the write goes on
+  crash_after_ = -1;
+  crash_before_rename_ = false;
 }
 
 AtomicFile::~AtomicFile() {
@@ -56,14 +61,18 @@ AtomicFile::~AtomicFile() {
 
 void AtomicFile::write(const void* data, size_t bytes) {
   QLOSS_CHECK(file_, "cannot write '", path_, "': already committed");
+  size_t before = 0;  // bytes written before QLOSS_TEST_CRASH's signal
   if (crash_after_ >= 0 && written_ + int64_t(bytes) >= crash_after_) {
-    std::fwrite(data, 1, size_t(crash_after_ - written_), file_);
-    crash_now(file_);
+    before = size_t(crash_after_ - written_);
+    std::fwrite(data, 1, before, file_);
+    written_ += int64_t(before);
+    crash();
   }
   errno = 0;
-  if (bytes > 0 && std::fwrite(data, 1, bytes, file_) != bytes)
+  const size_t rest = bytes - before;
+  if (rest > 0 && std::fwrite(static_cast<const char*>(data) + before, 1, rest, file_) != rest)
     write_failed("cannot write '", path_, "': ", std::strerror(errno ? errno : EIO));
-  written_ += int64_t(bytes);
+  written_ += int64_t(rest);
 }
 
 void AtomicFile::commit() {
@@ -78,7 +87,7 @@ void AtomicFile::commit() {
     std::remove(tmp_.c_str());
     write_failed("cannot write '", path_, "': ", std::strerror(e ? e : EIO));
   }
-  if (crash_before_rename_) std::raise(SIGKILL);
+  if (crash_before_rename_) crash();
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const int e = errno;
     std::remove(tmp_.c_str());

@@ -15,7 +15,9 @@
 // Testing only: the environment variable QLOSS_TEST_CRASH=K:B makes the process kill itself with
 // SIGKILL during its K-th atomic write (counted from 1) once B bytes of it are written (flushed
 // first, so PATH.tmp holds them as a real crash would leave it); K:rename kills it after PATH.tmp
-// is complete and synced, just before the rename. tests/tools/test_robustness.cpp uses it.
+// is complete and synced, just before the rename. K:B:SIG or K:rename:SIG (SIG one of TERM, USR1,
+// INT) sends that signal instead at that point; when a handler returns from it (qloss train's:
+// a stop after the next step), the write goes on. tests/tools/test_robustness.cpp uses them.
 #pragma once
 #include <cstdint>
 #include <cstdio>
@@ -48,6 +50,8 @@ class AtomicFile {
   int64_t written_ = 0;
   int64_t crash_after_ = -1;  // QLOSS_TEST_CRASH: kill after this many bytes (-1: never)
   bool crash_before_rename_ = false;
+  int crash_signal_ = 0;  // QLOSS_TEST_CRASH's: SIGKILL unless it names another
+  void crash();           // flushes PATH.tmp and sends crash_signal_
 };
 
 // The whole file in one call: AtomicFile(path), write(bytes), commit().

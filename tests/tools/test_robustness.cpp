@@ -108,6 +108,28 @@ TEST_CASE("crash: killed after a --checkpoint-every checkpoint, qloss train resu
   CHECK(bytes_of(cut + "/config.json").find("\"checkpoint_every\": \"off\"") != std::string::npos);
 }
 
+// The signal at a known moment (QLOSS_TEST_CRASH=K:B:SIG sends it during the K-th atomic write):
+// with --checkpoint-every 0, write 6 is the checkpoint after step 2 (the writes as above). Step 3
+// still runs, and what is saved after it is what a stop there by --stop-after-steps saves, byte for
+// byte: a signal in the middle of a checkpoint's write neither spoils it nor moves the stop.
+TEST_CASE("preemption: SIGTERM or SIGUSR1 during a checkpoint write stops after the next step, and resumes bit-identical") {
+  const std::string data = tiny_dataset("preempt_known"), base = temp_dir("preempt_known");
+  const std::string whole = base + "/whole", stopped = base + "/stopped";
+  REQUIRE(run_qloss(train_flags(data, whole)).code == 0);
+  REQUIRE(run_qloss(train_flags(data, stopped) + " --stop-after-steps 3").code == 130);
+  for (const auto& [crash, signal] : {std::pair{"6:100:TERM", SIGTERM}, std::pair{"6:rename:USR1", SIGUSR1}}) {
+    CAPTURE(crash);
+    const std::string run = base + "/" + std::to_string(signal);
+    const Ran r = run_qloss(train_flags(data, run) + " --checkpoint-every 0", std::string("QLOSS_TEST_CRASH=") + crash);
+    INFO(r.output);
+    REQUIRE(r.code == 128 + signal);
+    CHECK(bytes_of(run + "/last.safetensors") == bytes_of(stopped + "/last.safetensors"));
+    REQUIRE(run_qloss("train --threads 1 --resume " + run).code == 0);
+    CHECK(bytes_of(run + "/metrics.csv") == bytes_of(whole + "/metrics.csv"));
+    CHECK(bytes_of(run + "/last.safetensors") == bytes_of(whole + "/last.safetensors"));
+  }
+}
+
 // SIGTERM (kill, scancel, docker stop) and SIGUSR1 (Slurm's --signal), sent from outside once
 // epoch 1 is in metrics.csv, to a run of 1000 epochs: the step in flight finishes, last.safetensors
 // is saved (the bytes a stop after that step by --stop-after-steps saves), the exit code is 128 + the signal with a line saying how to continue, and --resume to
