@@ -1,7 +1,8 @@
 // main.cpp: the `qloss` command — finds the subcommand and runs it.
 //
 // Exit codes: 0 success, 1 failure (the message says why), 2 usage error (the
-// message is followed by the usage line).
+// message is followed by the usage line); 128 + the signal when one stopped train
+// (tools/train/trainer.h).
 #include <malloc.h>
 
 #include <cstdio>
@@ -34,7 +35,8 @@ void print_help() {
   std::printf(
       "\nA first run: tools/demo.sh (prepares the bundled parts, trains, evaluates, writes a report).\n"
       "Results are bitwise identical for the same seed and binary, at any --threads.\n\n"
-      "Exit codes: 0 success, 1 failure, 2 usage error.\n");
+      "Exit codes: 0 success, 1 failure, 2 usage error; 130 / 143 / 138 when Ctrl-C / SIGTERM / SIGUSR1\n"
+      "stopped train (a checkpoint saved: --resume continues it).\n");
 }
 
 }  // namespace

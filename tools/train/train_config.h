@@ -14,8 +14,8 @@
 
 namespace qloss {
 
-// --checkpoint-every's default, 10 minutes: the work a kill -9 or a crash can lose, for a cost of
-// one checkpoint write per 10 minutes (README, "Reliability").
+// --checkpoint-every's default, 10 minutes: the most work a kill -9 or a crash can lose, for one
+// checkpoint write per 10 minutes (the paper preset's 0.53 GB: 6 s measured, 1 %; README, "Reliability").
 constexpr double kCheckpointEveryDefault = 600.0;
 
 struct TrainConfig {
