@@ -131,9 +131,11 @@ TEST_CASE("preemption: SIGTERM or SIGUSR1 during a checkpoint write stops after 
 }
 
 // SIGTERM (kill, scancel, docker stop) and SIGUSR1 (Slurm's --signal), sent from outside once
-// epoch 1 is in metrics.csv, to a run of 1000 epochs: the step in flight finishes, last.safetensors
-// is saved (the bytes a stop after that step by --stop-after-steps saves), the exit code is 128 + the signal with a line saying how to continue, and --resume to
-// one epoch past the stop ends with the bytes of a run of that many epochs never interrupted.
+// epoch 1 is in metrics.csv, to a run of 1000 epochs, land at a moment not known: the step in
+// flight finishes, last.safetensors is saved (the bytes a stop after that step by
+// --stop-after-steps saves), the exit code is 128 + the signal with a line saying how to
+// continue, and --resume to one epoch past the stop ends with the bytes of a run of that many
+// epochs never interrupted.
 TEST_CASE("preemption: SIGTERM or SIGUSR1 to qloss train saves, exits 128 + the signal, and resumes bit-identical") {
   const std::string data = tiny_dataset("preempt"), base = temp_dir("preempt");
   for (const auto& [name, signal] : {std::pair{"TERM", SIGTERM}, std::pair{"USR1", SIGUSR1}}) {
