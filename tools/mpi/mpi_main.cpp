@@ -54,8 +54,10 @@ void print_help() {
       "Commands:\n",
       kUsage);
   for (const Command* c : kCommands) std::printf("  %-14s  %s\n", c->name, c->summary);
-  std::printf("\nA SIGTERM or SIGUSR1 (Slurm's scancel, time limit, --signal) or Ctrl-C to any rank stops every\n"
-              "rank after the same step; rank 0 saves the checkpoint.\n"
+  std::printf("\nA SIGTERM or SIGUSR1 (Slurm's scancel, time limit, --signal) or SIGINT to any rank stops every\n"
+              "rank after the same step; rank 0 saves the checkpoint. Open MPI's mpirun forwards SIGUSR1 to the\n"
+              "ranks; SIGTERM or Ctrl-C to mpirun becomes SIGTERM to them and SIGKILL 1 s later (more time:\n"
+              "mpirun --mca odls_base_sigkill_timeout 120; docs/mpi.md).\n"
               "Exit codes: 0 success, 1 failure, 2 usage error, 130 / 143 / 138 stopped by SIGINT / SIGTERM /\n"
               "SIGUSR1 (resumable); a failing or dying rank ends the job (non-zero) with its message.\n");
 }
