@@ -112,8 +112,8 @@ int run_training(const TrainConfig& config, bool resume) {
       std::fprintf(stderr, "resuming %s at epoch %lld, batch %lld\n", c.out.c_str(), (long long)epoch + 1,
                    (long long)position + 1);
   }
-  // On --resume the settings are config.json's but for --epochs: when that changed, config.json is
-  // written again, so it always names the epochs the run is trained to.
+  // On --resume the settings are config.json's but for --epochs and --checkpoint-every: when one
+  // changed, config.json is written again, so it always names the epochs the run is trained to.
   const std::string config_path = (run / "config.json").string();
   const std::string config_text = config_to_json(c);
   if (writer && (!resume || read_file_bytes(config_path) != config_text)) write_file_atomically(config_path, config_text);
