@@ -1,5 +1,7 @@
-// batch_comm.cpp: the single-process communicator and the process-wide pointer.
+// batch_comm.cpp: the single-process communicator, the process-wide pointer and the order of the sums.
 #include "core/batch_comm.h"
+
+#include "core/tree_sum.h"
 
 namespace qloss {
 namespace {
@@ -20,6 +22,17 @@ BatchComm* g_comm = &g_single;
 BatchComm& batch_comm() { return *g_comm; }
 
 void set_batch_comm(BatchComm* comm) { g_comm = comm ? comm : &g_single; }
+
+std::vector<int64_t> BatchComm::sum_bounds() const {
+  if (batch_shapes_ > 0) return tree_shards(batch_shapes_, size());
+  std::vector<int64_t> ranks(size_t(size()) + 1);
+  for (size_t r = 0; r < ranks.size(); ++r) ranks[r] = int64_t(r);
+  return ranks;
+}
+
+ShardedSums::ShardedSums(int64_t shapes) : saved_(batch_comm().batch_shapes()) { batch_comm().set_batch_shapes(shapes); }
+
+ShardedSums::~ShardedSums() { batch_comm().set_batch_shapes(saved_); }
 
 LocalPass::LocalPass() : saved_(g_comm) { g_comm = &g_single; }
 

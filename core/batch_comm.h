@@ -8,15 +8,18 @@
 // 1, and sum() leaves the values as they are, so `qloss` (which has no MPI) runs exactly the code
 // it ran before. qloss-mpi installs its MPI communicator with set_batch_comm at start.
 //
-// sum() is deterministic: values[i] becomes the sum of every rank's values[i] added in
-// core/tree_sum.h's pairwise tree over the ranks 0, 1, ..., R − 1 (in the values' own type), the
-// same bits on every rank and in every run — never an MPI_SUM, whose order of additions is
-// unspecified. (The tree is the one the batch sums are to use over shapes, issue #17: with R a
-// power of two dividing the batch, the ranks' tree then finishes a single process's.) It is collective: every rank calls
-// it at the same point of the same computation with the same n, which holds because every rank
-// runs the same model on shards of the same batch.
+// sum() is deterministic: values[i] becomes the sum of every rank's values[i] added in one fixed
+// order (in the values' own type), the same bits on every rank and in every run — never an
+// MPI_SUM, whose order of additions is unspecified. By default that order is core/tree_sum.h's
+// pairwise tree over the ranks 0, 1, ..., R − 1. During a training step (ShardedSums below) the
+// ranks' values are partial sums over their shards of the global batch, each shard a node of the
+// batch's tree (core/tree_sum.h's tree_shards), and they are added in that tree's order
+// (tree_sum_shards), a rank without shapes left out: the single process's bits at any R and any
+// batch. It is collective: every rank calls it at the same point of the same computation with the
+// same n, which holds because every rank runs the same model on shards of the same batch.
 #pragma once
 #include <cstdint>
+#include <vector>
 
 namespace qloss {
 
@@ -50,8 +53,15 @@ class BatchComm {
   virtual int64_t sums_done() { return sums_done_; }
   virtual void wait_sums() {}
 
+  // The order of the sums (see above): 0, the tree over the ranks; else the shards of a global
+  // batch of this many shapes. sum_bounds(): the shards whose partials the ranks hold, as
+  // tree_shards(shapes, R), or 0, 1, ..., R.
+  int64_t batch_shapes() const { return batch_shapes_; }
+  void set_batch_shapes(int64_t shapes) { batch_shapes_ = shapes; }
+  std::vector<int64_t> sum_bounds() const;
+
  private:
-  int64_t sums_done_ = 0;
+  int64_t sums_done_ = 0, batch_shapes_ = 0;
 };
 
 // The installed communicator, or the single-process one.
@@ -70,6 +80,19 @@ class LocalPass {
 
  private:
   BatchComm* saved_;
+};
+
+// While alive, batch_comm()'s sums are of the ranks' shard partials of a global batch of `shapes`
+// shapes (see above; rank r's shard is node r of tree_shards(shapes, R): tools/train/shard.h).
+class ShardedSums {
+ public:
+  explicit ShardedSums(int64_t shapes);
+  ~ShardedSums();
+  ShardedSums(const ShardedSums&) = delete;
+  ShardedSums& operator=(const ShardedSums&) = delete;
+
+ private:
+  int64_t saved_;
 };
 
 // Which part of a global batch a forward pass sees: its B shapes are shapes [first, first + B) of

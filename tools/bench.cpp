@@ -28,6 +28,7 @@
 #include "core/parallel.h"
 #include "core/profile.h"
 #include "core/rng.h"
+#include "core/tree_sum.h"
 #include "losses/chamfer.h"
 #include "core/batch_comm.h"
 #include "nn/layers.h"
@@ -35,6 +36,7 @@
 #include "tools/cli.h"
 #include "tools/commands.h"
 #include "tools/memory.h"
+#include "tools/train/shard.h"
 #include "tools/train/train_step.h"
 
 namespace qloss {
@@ -108,8 +110,8 @@ static const char* kBenchHelp =
     "the baseline README) and the count qloss executes (formulas in tools/bench_step.h), as GFLOP/s,\n"
     "against the sgemm speed of a 2048^3 product through core's matmul at T threads (median of 3).\n"
     "Peak RSS: the process's high-water mark after the steps (bench_step.py reports ru_maxrss).\n"
-    "Under mpirun (mpirun -n R qloss-mpi bench ...): each of the R ranks steps on its B / R shapes (B a\n"
-    "multiple of R), and rank 0 reports also the seconds per step inside the deterministic sums\n"
+    "Under mpirun (mpirun -n R qloss-mpi bench ...): each of the R ranks steps on its shard of the B\n"
+    "shapes, as qloss-mpi train's (B / R each when R is a power of two dividing B), and rank 0 reports also the seconds per step inside the deterministic sums\n"
     "(BatchNorm's statistics, the loss, the gradients: tools/mpi/mpi_comm.h), their count and the\n"
     "bytes it sent per step; the stage \"communication\" is the gradients' part.\n\n"
     "Compare with PyTorch on the same machine, nothing else running, back to back, same T:\n"
@@ -313,9 +315,8 @@ static int step_mode(const StepOptions& o) {
   set_num_threads(int(o.threads));
   const BenchInput in = bench_input(o.mesh, o.B, o.N, 0);
   const int rank = batch_comm().rank(), ranks = batch_comm().size();
-  if (o.B % ranks)
-    throw UsageError("--batch " + std::to_string(o.B) + " is not a multiple of the " + std::to_string(ranks) + " ranks");
-  const int64_t lo = rank * o.B / ranks, hi = (rank + 1) * o.B / ranks;
+  const Shard part = shard_of(o.B, rank, ranks);  // as qloss-mpi train's (tools/train/shard.h)
+  const int64_t lo = part.lo, hi = part.hi;
   const BatchShard shard{lo, ranks > 1 ? o.B : 0};
   const std::array<LossTargets, 2> mine =
       ranks > 1 ? std::array<LossTargets, 2>{shard_targets(in.batches[0], lo, hi), shard_targets(in.batches[1], lo, hi)}
@@ -329,7 +330,12 @@ static int step_mode(const StepOptions& o) {
   std::printf("qloss bench: training step, %s model (%lld parameters), batch %lld, threads %lld, %s kernels\n",
               o.model.preset.c_str(), (long long)model.parameter_count(), (long long)o.B, (long long)o.threads,
               kernels_name(kernels()));
-  if (ranks > 1) std::printf("ranks:  %d under MPI, %lld shapes each\n", ranks, (long long)(hi - lo));
+  if (ranks > 1) {
+    std::string sizes;  // the tree's shards (shard.h): e.g. 4, 4, 8 shapes over 3 ranks at B = 16
+    const std::vector<int64_t> bounds = tree_shards(o.B, ranks);
+    for (int r = 0; r < ranks; ++r) sizes += (r ? ", " : "") + std::to_string(bounds[size_t(r) + 1] - bounds[size_t(r)]);
+    std::printf("ranks:  %d under MPI, shards of %s shapes\n", ranks, sizes.c_str());
+  }
   std::printf("input:  %s\n        %lld copies, %s; %lld output points (%lld patches x %lld)\n", in.source.c_str(),
               (long long)o.B, in.points.c_str(), (long long)o.model.points, (long long)o.model.patches,
               (long long)(o.model.points / o.model.patches));

@@ -110,8 +110,9 @@ static const char* kTrainHelp =
     "(exit code 1) naming it and the reason; the previous checkpoint stays whole for --resume. While\n"
     "training runs RUN_DIR is locked (RUN_DIR/.lock): a second train on it refuses to start.\n\n"
     "Under mpirun, qloss-mpi train shards every batch over the ranks (the README's \"Training on several\n"
-    "machines\"): --batch is the global batch and must be a multiple of the rank count; DIR and RUN_DIR\n"
-    "must be readable by every rank; rank 0 alone writes RUN_DIR and evaluates the test split.\n";
+    "machines\"): --batch is the global batch, of any size at any rank count, and the run is byte-\n"
+    "identical to one process's (checkpoints, metrics.csv); DIR and RUN_DIR must be readable by every\n"
+    "rank; rank 0 alone writes RUN_DIR and evaluates the test split.\n";
 
 // "A,B,C" -> {"A", "B", "C"}; an empty item is a usage error naming `flag`.
 std::vector<std::string> comma_list(const std::string& text, const char* flag) {

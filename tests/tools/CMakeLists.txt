@@ -221,7 +221,7 @@ if(TARGET qloss-mpi)
   set_tests_properties("qloss-mpi: --help exits 0" PROPERTIES PASS_REGULAR_EXPRESSION "mpirun -n R qloss-mpi train")
   add_executable(mpi_sum_check mpi_sum_check.cpp)  # its own main: each rank is a process
   target_link_libraries(mpi_sum_check PRIVATE qloss_mpi_comm)
-  foreach(ranks 2 3 4)
+  foreach(ranks 2 3 4 6)
     set(mpi_test "qloss-mpi: a sum across ${ranks} ranks is the tree sum on every rank")
     add_test(NAME "${mpi_test}" COMMAND sh -c "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '${MPIEXEC_EXECUTABLE}' --oversubscribe -n ${ranks} '$<TARGET_FILE:mpi_sum_check>'")
     set_tests_properties("${mpi_test}" PROPERTIES PASS_REGULAR_EXPRESSION "the tree sum on all ${ranks} ranks")

@@ -1,7 +1,8 @@
 // test_mpi.cpp: qloss-mpi under mpirun (issue #17, loopback, --oversubscribe) on the tiny setup of
 // tiny_dataset.h: R = 1, 2 and 4 ranks byte-identical to one process at the same global batch
 // (checkpoints and metrics.csv), whatever the gradient buckets; --resume across rank counts, also
-// byte-identical; a killed rank.
+// byte-identical; any rank count and any batch (15 and 16 shapes, batches of 4, 6 and 12, R = 1 to
+// 4), also byte-identical; a killed rank.
 // Registered only when qloss-mpi is built (tests/tools/CMakeLists.txt).
 #include <doctest/doctest.h>
 
@@ -123,16 +124,37 @@ TEST_CASE("mpi: a killed rank ends the job non-zero, and --resume continues bit-
   }
 }
 
-TEST_CASE("mpi: a batch the ranks do not divide is a usage error") {
-  const std::string data = tiny_dataset("mpi_usage"), base = temp_dir("mpi_usage");
-  std::string flags = mpi_flags(data, base + "/run", 1);
-  flags.replace(flags.find("--batch 4"), 9, "--batch 6");
-  const Ran r = run_mpi(4, flags);
-  INFO(r.output);
-  CHECK(r.code == 2);
-  CHECK(r.output.find("--batch 6 is not a multiple of the 4 ranks") != std::string::npos);
-  CHECK(r.output.find("usage: qloss train") != std::string::npos);
-  CHECK(!fs::exists(base + "/run/last.safetensors"));
+// Any rank count, any batch: 15 and 16 training shapes (no augmentation) in batches of 4, 6 and 12,
+// so that full batches and an epoch's short last batch (3 or 4 shapes; fewer than 4 ranks at 3)
+// are sharded over 1 to 4 ranks as nodes of the batch's sum tree (tools/train/shard.h: 16 over 3
+// ranks is 4, 4 and 8). Every run, one epoch with its test pass, is byte-identical to one
+// process's; rank 0 says in one line when shards are unequal, and not when they are equal.
+TEST_CASE("mpi: any rank count and any batch, the short last one included, are byte-identical to one process") {
+  for (int shapes : {15, 16}) {
+    const std::string data = tiny_dataset("mpi_any" + std::to_string(shapes), shapes);
+    const std::string base = temp_dir("mpi_any" + std::to_string(shapes));
+    for (int batch : {4, 6, 12}) {
+      const std::string flags = "train --data " + data + " --epochs 1 --preset lite --k 4 --latent 16 --patches 4"
+                                " --points 24 --loss chamfer=1,quadric=1,l1=0.1 --encoder-points 12 --lr 1e-3"
+                                " --seed 7 --threads 1 --batch " + std::to_string(batch) + " --out ";
+      const std::string one = base + "/one" + std::to_string(batch);
+      train_mpi(1, flags + one);
+      for (int ranks : {1, 2, 3, 4}) {
+        CAPTURE(shapes);
+        CAPTURE(batch);
+        CAPTURE(ranks);
+        const std::string run = base + "/b" + std::to_string(batch) + "r" + std::to_string(ranks);
+        const Ran r = run_mpi(ranks, flags + run);
+        INFO(r.output);
+        REQUIRE(r.code == 0);
+        CHECK(bytes_of(run + "/metrics.csv") == bytes_of(one + "/metrics.csv"));
+        CHECK(bytes_of(run + "/last.safetensors") == bytes_of(one + "/last.safetensors"));
+        // Unequal: 3 ranks always; 4 ranks on a last batch of 3 (15 shapes), or a batch of 6.
+        const bool unequal = ranks == 3 || (ranks == 4 && (shapes == 15 || batch == 6));
+        CHECK((r.output.find("qloss-mpi: " + std::to_string(ranks) + " ranks, ") != std::string::npos) == unequal);
+      }
+    }
+  }
 }
 
 }  // namespace qloss::test

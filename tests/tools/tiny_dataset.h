@@ -42,20 +42,22 @@ inline void small_sphere(MatrixX3d& V, MatrixX3i& F) {
 }
 
 // Six stretched spheres: 4 to train on, 2 to test (in a folder of the test's own: ctest runs the
-// cases in parallel).
-inline std::string tiny_dataset(const std::string& tag) {
+// cases in parallel). With `train_shapes` other than 4, that many to train on and 2 to test, stretched
+// also along y past the sixth.
+inline std::string tiny_dataset(const std::string& tag, int train_shapes = 4) {
   const std::string dir = temp_dir("train_data_" + tag);
   std::filesystem::create_directories(dir + "/samples");
   std::ofstream train(dir + "/train.txt"), test(dir + "/test.txt");
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < train_shapes + 2; ++i) {
     Sample s;
     s.name = "shape" + std::to_string(i);
     small_sphere(s.V, s.F);
-    s.V.col(0) *= 1.0 + 0.15 * i;
-    s.V.col(2) *= 1.0 - 0.1 * i;
+    s.V.col(0) *= 1.0 + 0.15 * (i % 6);
+    s.V.col(1) *= 1.0 + 0.08 * (i / 6);
+    s.V.col(2) *= 1.0 - 0.1 * (i % 6);
     s.V /= s.V.rowwise().norm().maxCoeff();
     save_sample(sample_path(dir, s.name), s);
-    (i < 4 ? train : test) << s.name << "\n";
+    (i < train_shapes ? train : test) << s.name << "\n";
   }
   return dir;
 }

@@ -30,11 +30,12 @@ void MpiBatchComm::slices(int64_t n, std::vector<int>& counts, std::vector<int>&
   }
 }
 
-// Rank q's part of this rank's slice is partial[q * mine, (q + 1) * mine): their sum, added in
-// core/tree_sum.h's tree over the ranks in T, into out[0, mine).
+// Rank q's part of this rank's slice is partial[q * mine, (q + 1) * mine), its sum over the shard
+// [bounds[q], bounds[q + 1]) (BatchComm::sum_bounds): their sum, added in core/tree_sum.h's tree
+// over the shards in T, into out[0, mine).
 template <class T>
-static void add_partials(std::vector<T>& partial, int ranks, int mine, T* out) {
-  tree_sum(partial.data(), ranks, mine);
+static void add_partials(std::vector<T>& partial, const std::vector<int64_t>& bounds, int mine, T* out) {
+  tree_sum_shards(partial.data(), bounds, mine, mine);
   std::copy(partial.begin(), partial.begin() + mine, out);
 }
 
@@ -53,7 +54,7 @@ void MpiBatchComm::reduce(T* values, int64_t n, MPI_Datatype type) {
   for (int q = 0; q < R; ++q) recv_counts_[size_t(q)] = mine, recv_displs_[size_t(q)] = q * mine;
   MPI_Alltoallv(values, counts_.data(), displs_.data(), type, partial.data(), recv_counts_.data(),
                 recv_displs_.data(), type, comm_);
-  add_partials(partial, R, mine, values + at);
+  add_partials(partial, sum_bounds(), mine, values + at);
   MPI_Allgatherv(MPI_IN_PLACE, 0, type, values, counts_.data(), displs_.data(), type, comm_);
   traffic_.calls += 1;
   traffic_.values += n;
@@ -65,7 +66,7 @@ void MpiBatchComm::start_sum(float* values, int64_t n) {
   if (size_ == 1 || n <= 0) return void(++done_);
   const double start = MPI_Wtime();
   if (!started_.empty() && !started_.back().gathering) gather(started_.back());  // one order on every rank
-  started_.push_back({values, n, {}, {}, {}, {}, {}, MPI_REQUEST_NULL, false});
+  started_.push_back({values, n, sum_bounds(), {}, {}, {}, {}, {}, MPI_REQUEST_NULL, false});
   Started& s = started_.back();
   slices(n, s.counts, s.displs);
   const int mine = s.counts[size_t(rank_)];
@@ -83,7 +84,7 @@ void MpiBatchComm::start_sum(float* values, int64_t n) {
 void MpiBatchComm::gather(Started& s) {
   MPI_Wait(&s.request, MPI_STATUS_IGNORE);
   const int mine = s.counts[size_t(rank_)], at = s.displs[size_t(rank_)];
-  add_partials(s.partial, size_, mine, s.values + at);
+  add_partials(s.partial, s.bounds, mine, s.values + at);
   MPI_Iallgatherv(MPI_IN_PLACE, 0, MPI_FLOAT, s.values, s.counts.data(), s.displs.data(), MPI_FLOAT, overlap_comm_,
                   &s.request);
   s.gathering = true;

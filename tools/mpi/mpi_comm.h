@@ -2,7 +2,8 @@
 //
 // sum(values, n) is a deterministic allreduce: the buffer is cut into R slices, slice q =
 // [q n / R, (q + 1) n / R); an MPI_Alltoallv hands rank q slice q of every rank's buffer; rank q adds
-// those R partials in core/tree_sum.h's tree over the ranks (in the values' own type); an
+// those R partials in core/tree_sum.h's tree (in the values' own type: over the ranks, or over
+// their shards of a global batch during a training step, BatchComm::sum_bounds); an
 // MPI_Allgatherv gives every rank every summed slice. Each value is therefore added in one fixed
 // order on one rank and copied to the others: the same bits on every rank and in every run, for any
 // MPI library and network. It sends 2 (R − 1) / R of the buffer per rank, as a ring allreduce does
@@ -44,10 +45,12 @@ class MpiBatchComm final : public BatchComm {
   void reduce(T* values, int64_t n, MPI_Datatype type);
   void slices(int64_t n, std::vector<int>& counts, std::vector<int>& displs) const;
 
-  // A started sum: its slices, the partials of this rank's slice, and the request in flight.
+  // A started sum: the shards of its partials, its slices, the partials of this rank's slice, and
+  // the request in flight.
   struct Started {
     float* values;
     int64_t n;
+    std::vector<int64_t> bounds;
     std::vector<int> counts, displs, recv_counts, recv_displs;
     std::vector<float> partial;
     MPI_Request request = MPI_REQUEST_NULL;

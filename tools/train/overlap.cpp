@@ -121,6 +121,7 @@ class CompletedSlots {
 
 LossValues overlapped_step(AutoEncoder& model, Adam& opt, const LossTargets& batch, Rng& uv, const StepLoss& loss) {
   const bool sharded = loss.shard.global > 0 && batch_comm().size() > 1;
+  const ShardedSums order(sharded ? loss.shard.global : 0);  // the ranks' sums in the batch's tree
   const InjectNan fault = take_injected_nan();
   const LossValues v = forward_loss(model, batch, uv, loss, fault);  // the whole batch's, on every rank
   {

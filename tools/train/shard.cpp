@@ -1,22 +1,57 @@
-// shard.cpp: the checks and the agreed stop of data-parallel training (shard.h).
+// shard.cpp: the shards, their note and the agreed stop of data-parallel training (shard.h).
 #include "tools/train/shard.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/batch_comm.h"
-#include "core/error.h"
+#include "core/tree_sum.h"
 
 namespace qloss {
 
-void check_shards(int64_t batch, int64_t shapes, int ranks) {
-  if (ranks == 1) return;
-  if (batch % ranks)
-    throw UsageError("--batch " + std::to_string(batch) + " is not a multiple of the " + std::to_string(ranks) +
-                     " ranks: each rank trains on an equal shard of every batch");
-  const int64_t last = shapes % batch;
-  if (last > 1 && last < ranks)
-    throw UsageError("the train split's last batch of an epoch has " + std::to_string(last) + " shapes, fewer than the " +
-                     std::to_string(ranks) + " ranks; choose another --batch or fewer ranks");
+Shard shard_of(int64_t m, int rank, int ranks) {
+  const std::vector<int64_t> bounds = tree_shards(m, ranks);
+  const Shard s{bounds[size_t(rank)], bounds[size_t(rank) + 1]};
+  return s.lo < s.hi ? s : Shard{m - 1, m};  // no shapes: the last one again (the sums leave it out)
+}
+
+// The fewest and the most shapes of the ranks' shards of a batch of m.
+static std::pair<int64_t, int64_t> extremes(int64_t m, int ranks) {
+  const std::vector<int64_t> bounds = tree_shards(m, ranks);
+  std::pair<int64_t, int64_t> e{m, 0};
+  for (size_t r = 0; r + 1 < bounds.size(); ++r) {
+    e.first = std::min(e.first, bounds[r + 1] - bounds[r]);
+    e.second = std::max(e.second, bounds[r + 1] - bounds[r]);
+  }
+  return e;
+}
+
+static std::string in_shards(const std::string& what, int64_t m, int ranks) {
+  const auto [least, most] = extremes(m, ranks);
+  return what + std::to_string(m) + " in shards of " + std::to_string(least) + " to " + std::to_string(most) + " shapes";
+}
+
+void note_shards(int64_t batch, int64_t shapes, int ranks) {
+  if (ranks == 1 || batch_comm().rank() != 0) return;
+  const bool full = shapes >= batch;  // else one batch of all the shapes
+  const int64_t last = full ? shapes % batch : shapes;  // a last batch of one shape is dropped (trainer.cpp)
+  std::string note;
+  if (full && extremes(batch, ranks).first != extremes(batch, ranks).second) {
+    std::string even;
+    for (int r = 2; r <= batch; ++r)
+      if (extremes(batch, r).first == extremes(batch, r).second) even += (even.empty() ? "" : ", ") + std::to_string(r);
+    note = in_shards("each batch of ", batch, ranks) + " (" + even + " ranks split it evenly)";
+  }
+  if (last > 1 && extremes(last, ranks).first == 0)  // a short batch: noted when a rank has no shapes
+    note += (note.empty() ? "" : "; ") + in_shards(full ? "the epoch's last batch of " : "each batch of ", last, ranks);
+  if (note.empty()) return;
+  std::fprintf(stderr,
+               "qloss-mpi: %d ranks, %s — every shard a node of the batch's sum tree, so that the run is "
+               "byte-identical to one process; a rank without shapes repeats the batch's last one, left out of the sums\n",
+               ranks, note.c_str());
 }
 
 bool any_rank_stops(bool stop) {

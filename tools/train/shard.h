@@ -1,9 +1,12 @@
 // shard.h: data-parallel training (core/batch_comm.h, R ranks) — which shapes of each batch a rank
 // trains on, and a stop every rank agrees on. With one process the shard is the whole batch.
 //
-// Rank r trains on shapes [lo, hi) of each global batch of m shapes, lo = r m / R, hi = (r + 1) m / R:
-// equal shards of B / R (B % R == 0), and of a shorter last batch as even as they can be. Every
-// rank needs at least one shape.
+// Rank r trains on shapes [lo, hi) of each global batch of m shapes: node r of the batch's sum tree
+// (core/tree_sum.h's tree_shards(m, R)), so that the ranks' partial sums, added in that tree's
+// order, have the single process's bits at any R and any m. The shards are as even as nodes of the
+// tree can be: equal when R is a power of two dividing m, else up to twice as large as others
+// (16 shapes over 3 ranks: 4, 4 and 8). A rank left without shapes (m < R, e.g. an epoch's short
+// last batch) trains on the batch's last shape, and the sums leave its partials out.
 #pragma once
 #include <cstdint>
 
@@ -13,10 +16,12 @@ struct Shard {
   int64_t lo, hi;
 };
 
-inline Shard shard_of(int64_t m, int rank, int ranks) { return {rank * m / ranks, (rank + 1) * m / ranks}; }
+Shard shard_of(int64_t m, int rank, int ranks);
 
-// UsageError when `batch` cannot be split over `ranks` for an epoch of `shapes` shapes.
-void check_shards(int64_t batch, int64_t shapes, int ranks);
+// Rank 0 says on stderr, in one line, when the ranks' shards of a full batch of `batch` shapes are
+// unequal (their sizes, and the rank counts that split it evenly), or when a rank is left without
+// shapes in an epoch's last batch (of `shapes` % `batch`). Nothing with one rank.
+void note_shards(int64_t batch, int64_t shapes, int ranks);
 
 // Whether any rank was asked to stop (Ctrl-C, --stop-after-steps): all stop at the same step. (The
 // loss values need no sum: every rank's are the whole batch's, core's batch_mean.)

@@ -71,7 +71,7 @@ int run_training(const TrainConfig& config, bool resume) {
   const TrainData d = load_train_data(c);
   const int rank = batch_comm().rank(), ranks = batch_comm().size();
   const bool writer = rank == 0;  // rank 0 alone writes files and progress; alone evaluates
-  check_shards(c.batch, int64_t(d.train.size()) * (c.augment ? 4 : 1), ranks);
+  note_shards(c.batch, int64_t(d.train.size()) * (c.augment ? 4 : 1), ranks);
   AutoEncoder model(c.model);
   init_model(model, c);
   if (!resume && !c.init_from.empty()) {  // fine-tuning: a trained model's weights and BatchNorm statistics
