@@ -1,14 +1,20 @@
 // test_determinism.cpp: the same graph at 1 and at 2 OpenMP threads gives bitwise identical
-// outputs and gradients. Sizes are chosen to span many chunks and GEMM tiles.
+// outputs and gradients. Sizes are chosen to span many chunks and GEMM tiles. And the tree's
+// shards (core/tree_sum.h, the ranks of a data-parallel run): their partials, added in the tree's
+// order, give the whole batch's tree sum bit for bit, at any count of shapes and of parts.
 #include <doctest/doctest.h>
 
 #include <stdexcept>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <string>
 
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "core/parallel.h"
 #include "core/rng.h"
+#include "core/tree_sum.h"
 
 namespace qloss::test {
 
@@ -69,6 +75,46 @@ TEST_CASE("parallel_jobs: all jobs run, the lowest job's exception is rethrown a
     CHECK(inner == std::vector<int>(7, 1));
   }
   set_num_threads(before);
+}
+
+// Values whose float sum depends on the order of the additions (magnitudes 2^-20 to 2^20).
+TEST_CASE("tree_sum_shards: any count over any number of parts gives tree_sum's bits") {
+  Rng rng(3, 0);
+  const int64_t width = 5;
+  for (int64_t count = 1; count <= 40; ++count) {
+    std::vector<float> shapes(size_t(count * width));
+    for (float& x : shapes) x = std::ldexp(rng.normal(), int(rng.below(41)) - 20);
+    std::vector<float> whole = shapes;
+    tree_sum(whole.data(), count, width);
+    for (int parts = 1; parts <= 9; ++parts) {
+      CAPTURE(count);
+      CAPTURE(parts);
+      const std::vector<int64_t> bounds = tree_shards(count, parts);
+      REQUIRE(bounds.size() == size_t(parts) + 1);
+      CHECK(bounds.front() == 0);
+      CHECK(bounds.back() == count);
+      int64_t least = count, most = 0;
+      std::vector<float> partials(size_t(parts * width), 1e30f);  // an empty shard's row: not read
+      for (int r = 0; r < parts; ++r) {
+        const int64_t lo = bounds[size_t(r)], hi = bounds[size_t(r) + 1];
+        CHECK(lo <= hi);
+        CHECK((lo < hi) == (r < count));  // empty shards only past `count` parts
+        least = std::min(least, hi - lo);
+        most = std::max(most, hi - lo);
+        if (lo == hi) continue;
+        std::vector<float> mine(shapes.begin() + lo * width, shapes.begin() + hi * width);
+        tree_sum(mine.data(), hi - lo, width);  // the shard's own tree, as a rank sums it
+        std::copy(mine.begin(), mine.begin() + width, partials.begin() + r * width);
+      }
+      if (parts <= count) CHECK(most * parts < 2 * count);  // the largest under twice an even share
+      if (count % parts == 0 && (parts & (parts - 1)) == 0) CHECK(least == most);  // a power of two dividing
+      tree_sum_shards(partials.data(), bounds, width, width);
+      CHECK(std::memcmp(partials.data(), whole.data(), sizeof(float) * size_t(width)) == 0);
+    }
+  }
+  std::vector<float> ranks = {1e8f, 1.0f, -1e8f, 1.0f};  // bounds 0, 1, ..., R: tree_sum over R rows
+  tree_sum_shards(ranks.data(), {0, 1, 2, 3, 4}, 1, 1);
+  CHECK(ranks[0] == (1e8f + 1.0f) + (-1e8f + 1.0f));
 }
 
 }  // namespace qloss::test
