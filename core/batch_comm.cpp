@@ -23,11 +23,17 @@ BatchComm& batch_comm() { return *g_comm; }
 
 void set_batch_comm(BatchComm* comm) { g_comm = comm ? comm : &g_single; }
 
-std::vector<int64_t> BatchComm::sum_bounds() const {
-  if (batch_shapes_ > 0) return tree_shards(batch_shapes_, size());
-  std::vector<int64_t> ranks(size_t(size()) + 1);
-  for (size_t r = 0; r < ranks.size(); ++r) ranks[r] = int64_t(r);
-  return ranks;
+void BatchComm::set_batch_shapes(int64_t shapes) {
+  batch_shapes_ = shapes;
+  bounds_.clear();
+}
+
+const std::vector<int64_t>& BatchComm::sum_bounds() {
+  if (!bounds_.empty()) return bounds_;
+  if (batch_shapes_ > 0) return bounds_ = tree_shards(batch_shapes_, size());
+  bounds_.resize(size_t(size()) + 1);
+  for (size_t r = 0; r < bounds_.size(); ++r) bounds_[r] = int64_t(r);
+  return bounds_;
 }
 
 ShardedSums::ShardedSums(int64_t shapes) : saved_(batch_comm().batch_shapes()) { batch_comm().set_batch_shapes(shapes); }

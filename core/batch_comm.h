@@ -57,11 +57,12 @@ class BatchComm {
   // batch of this many shapes. sum_bounds(): the shards whose partials the ranks hold, as
   // tree_shards(shapes, R), or 0, 1, ..., R.
   int64_t batch_shapes() const { return batch_shapes_; }
-  void set_batch_shapes(int64_t shapes) { batch_shapes_ = shapes; }
-  std::vector<int64_t> sum_bounds() const;
+  void set_batch_shapes(int64_t shapes);
+  const std::vector<int64_t>& sum_bounds();
 
  private:
   int64_t sums_done_ = 0, batch_shapes_ = 0;
+  std::vector<int64_t> bounds_;  // sum_bounds(), once computed
 };
 
 // The installed communicator, or the single-process one.

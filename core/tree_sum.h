@@ -10,6 +10,7 @@
 // sums its shard's tree, and the R partials are added in the tree's own order over those nodes
 // (tree_sum_shards). (Pairwise adds also round less than a running sum: O(log B), not O(B).)
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <stdexcept>
 #include <vector>
@@ -60,8 +61,8 @@ namespace detail {
 template <class T>
 int64_t sum_nodes(T* parts, const std::vector<int64_t>& bounds, int64_t lo, int64_t hi, int64_t width,
                   int64_t stride) {
-  for (size_t r = 0; r + 1 < bounds.size(); ++r)
-    if (bounds[r] == lo && bounds[r + 1] == hi) return int64_t(r);
+  const size_t r = size_t(std::lower_bound(bounds.begin(), bounds.end(), lo) - bounds.begin());  // the shard from lo
+  if (r + 1 < bounds.size() && bounds[r] == lo && bounds[r + 1] == hi) return int64_t(r);
   if (hi - lo <= 1) throw std::logic_error("tree_sum_shards: a shard is not a node of the tree");
   const int64_t mid = lo + (hi - lo + 1) / 2;
   const int64_t left = sum_nodes(parts, bounds, lo, mid, width, stride);
