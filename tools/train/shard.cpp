@@ -36,22 +36,26 @@ static std::string in_shards(const std::string& what, int64_t m, int ranks) {
 
 void note_shards(int64_t batch, int64_t shapes, int ranks) {
   if (ranks == 1 || batch_comm().rank() != 0) return;
-  const bool full = shapes >= batch;  // else one batch of all the shapes
-  const int64_t last = full ? shapes % batch : shapes;  // a last batch of one shape is dropped (trainer.cpp)
+  const int64_t full = std::min(batch, shapes);            // an epoch of fewer shapes is one batch
+  const int64_t last = shapes > batch ? shapes % batch : 0;  // a last batch of one shape is dropped (trainer.cpp)
   std::string note;
-  if (full && extremes(batch, ranks).first != extremes(batch, ranks).second) {
+  bool idle = false;  // a rank without shapes in some batch
+  if (extremes(full, ranks).first != extremes(full, ranks).second) {
     std::string even;
-    for (int r = 2; r <= batch; ++r)
-      if (extremes(batch, r).first == extremes(batch, r).second) even += (even.empty() ? "" : ", ") + std::to_string(r);
-    note = in_shards("each batch of ", batch, ranks) + " (" + even + " ranks split it evenly)";
+    for (int r = 2; r <= full; ++r)
+      if (extremes(full, r).first == extremes(full, r).second) even += (even.empty() ? "" : ", ") + std::to_string(r);
+    note = in_shards("each batch of ", full, ranks) + " (" + even + " ranks split it evenly)";
+    idle = extremes(full, ranks).first == 0;
   }
-  if (last > 1 && extremes(last, ranks).first == 0)  // a short batch: noted when a rank has no shapes
-    note += (note.empty() ? "" : "; ") + in_shards(full ? "the epoch's last batch of " : "each batch of ", last, ranks);
+  if (last > 1 && extremes(last, ranks).first == 0) {  // a short batch: noted when a rank has no shapes
+    note += (note.empty() ? "" : "; ") + in_shards("the epoch's last batch of ", last, ranks);
+    idle = true;
+  }
   if (note.empty()) return;
   std::fprintf(stderr,
                "qloss-mpi: %d ranks, %s — every shard a node of the batch's sum tree, so that the run is "
-               "byte-identical to one process; a rank without shapes repeats the batch's last one, left out of the sums\n",
-               ranks, note.c_str());
+               "byte-identical to one process%s\n",
+               ranks, note.c_str(), idle ? "; a rank without shapes repeats the batch's last one, left out of the sums" : "");
 }
 
 bool any_rank_stops(bool stop) {
