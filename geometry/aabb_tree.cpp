@@ -13,39 +13,35 @@ namespace {
 
 constexpr int kLeafSize = 8;
 
-// #F * 3 by 3: the corners of each face, in face order (after checking the indices).
-MatrixX3d face_corners(const MatrixX3d& V, const MatrixX3i& F) {
+// #F by 3 lower and upper corners of the boxes of the triangles, in face order (after checking
+// the indices).
+BoxTree triangle_tree(const MatrixX3d& V, const MatrixX3i& F) {
   QLOSS_CHECK(F.rows() > 0, "AabbTree: expected at least one face");
   check_faces(F, V.rows(), "AabbTree");
-  MatrixX3d C(3 * F.rows(), 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) C.row(3 * f + k) = V.row(F(f, k));
-  return C;
-}
-
-// #F by 3 lower and upper corners of the boxes of the triangles whose corners are C.
-void triangle_boxes(const MatrixX3d& C, MatrixX3d& lo, MatrixX3d& hi) {
-  lo.resize(C.rows() / 3, 3);
-  hi.resize(C.rows() / 3, 3);
-  for (Eigen::Index f = 0; f < lo.rows(); ++f) {
-    lo.row(f) = C.row(3 * f).cwiseMin(C.row(3 * f + 1)).cwiseMin(C.row(3 * f + 2));
-    hi.row(f) = C.row(3 * f).cwiseMax(C.row(3 * f + 1)).cwiseMax(C.row(3 * f + 2));
+  MatrixX3d lo(F.rows(), 3), hi(F.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    lo.row(f) = V.row(F(f, 0)).cwiseMin(V.row(F(f, 1))).cwiseMin(V.row(F(f, 2)));
+    hi.row(f) = V.row(F(f, 0)).cwiseMax(V.row(F(f, 1))).cwiseMax(V.row(F(f, 2)));
   }
-}
-
-BoxTree triangle_tree(const MatrixX3d& C) {
-  MatrixX3d lo, hi;
-  triangle_boxes(C, lo, hi);
   return BoxTree(lo, hi, kLeafSize);
 }
 
 }  // namespace
 
-AabbTree::AabbTree(const MatrixX3d& V, const MatrixX3i& F) : corners_(face_corners(V, F)), tree_(triangle_tree(corners_)) {
-  const MatrixX3d by_face = corners_;
+// The boxes by face live only while the tree is built; the corners and boxes the searches read
+// are then laid out in leaf order straight from V and F (no copy in face order: 120 bytes per
+// face less at the peak of a big mesh's Hausdorff error).
+AabbTree::AabbTree(const MatrixX3d& V, const MatrixX3i& F) : tree_(triangle_tree(V, F)) {
   const auto& order = tree_.order();
-  for (size_t i = 0; i < order.size(); ++i) corners_.middleRows(3 * Eigen::Index(i), 3) = by_face.middleRows(3 * order[i], 3);
-  triangle_boxes(corners_, lo_, hi_);
+  corners_.resize(3 * Eigen::Index(order.size()), 3);
+  lo_.resize(Eigen::Index(order.size()), 3);
+  hi_.resize(Eigen::Index(order.size()), 3);
+  for (size_t i = 0; i < order.size(); ++i) {
+    const Eigen::Index row = Eigen::Index(i);
+    for (int k = 0; k < 3; ++k) corners_.row(3 * row + k) = V.row(F(order[i], k));
+    lo_.row(row) = corners_.row(3 * row).cwiseMin(corners_.row(3 * row + 1)).cwiseMin(corners_.row(3 * row + 2));
+    hi_.row(row) = corners_.row(3 * row).cwiseMax(corners_.row(3 * row + 1)).cwiseMax(corners_.row(3 * row + 2));
+  }
 }
 
 MeshPoint AabbTree::closest(const Eigen::RowVector3d& p) const {

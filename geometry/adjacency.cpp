@@ -27,6 +27,9 @@ std::vector<std::vector<int>> vertex_adjacency(const MatrixX3i& F, Eigen::Index 
 std::vector<std::vector<int>> vertex_faces(const MatrixX3i& F, Eigen::Index vertex_count) {
   check_faces(F, vertex_count, "vertex_faces");
   std::vector<std::vector<int>> VF(static_cast<size_t>(vertex_count));
+  std::vector<int> count(static_cast<size_t>(vertex_count), 0);  // an upper bound, so each list is allocated once
+  for (Eigen::Index i = 0; i < F.size(); ++i) ++count[size_t(F.data()[i])];
+  for (size_t v = 0; v < VF.size(); ++v) VF[v].reserve(size_t(count[v]));
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
       auto& faces = VF[size_t(F(f, k))];

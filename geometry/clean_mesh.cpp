@@ -4,10 +4,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
-#include <set>
 #include <vector>
 
+#include "core/rng.h"
 #include "geometry/check_mesh.h"
+#include "geometry/index_table.h"
 #include "geometry/remove_unreferenced.h"
 #include "geometry/weld_vertices.h"
 
@@ -21,24 +22,32 @@ CleanStats clean_mesh(const MatrixX3d& V, const MatrixX3i& F, MatrixX3d& CV, Mat
   weld_vertices(V, W, J);
   stats.duplicate_vertices = V.rows() - W.rows();
 
-  std::set<std::array<int, 3>> seen;  // sorted vertex triples of the faces kept so far
-  std::vector<int> kept;              // 3 per kept face, indexing W
+  MatrixX3i G(F.rows(), 3);  // the kept faces, indexing W; its first `kept` rows are filled
+  int kept = 0;
+  // The faces kept so far, by their sorted vertex triple (index_table.h: a few bytes per face).
+  const auto sorted = [&](int g) {
+    std::array<int, 3> key = {G(g, 0), G(g, 1), G(g, 2)};
+    std::sort(key.begin(), key.end());
+    return key;
+  };
+  IndexTable seen([&](int g) {
+    const std::array<int, 3> k = sorted(g);
+    return splitmix64(uint32_t(k[0]) ^ splitmix64(uint32_t(k[1]) ^ splitmix64(uint32_t(k[2]))));
+  }, [&](int g, int h) { return sorted(g) == sorted(h); });
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const std::array<int, 3> t = {J(F(f, 0)), J(F(f, 1)), J(F(f, 2))};
-    const Eigen::RowVector3d a = W.row(t[0]);
-    if ((W.row(t[1]) - a).cross(W.row(t[2]) - a).squaredNorm() == 0.0) {
+    G.row(kept) << J(F(f, 0)), J(F(f, 1)), J(F(f, 2));
+    const Eigen::RowVector3d a = W.row(G(kept, 0));
+    if ((W.row(G(kept, 1)) - a).cross(W.row(G(kept, 2)) - a).squaredNorm() == 0.0) {
       ++stats.zero_area_faces;
       continue;
     }
-    std::array<int, 3> key = t;
-    std::sort(key.begin(), key.end());
-    if (!seen.insert(key).second) {
+    if (seen.find_or_insert(kept) != kept) {
       ++stats.duplicate_faces;
       continue;
     }
-    kept.insert(kept.end(), t.begin(), t.end());
+    ++kept;
   }
-  const MatrixX3i G = Eigen::Map<const MatrixX3i>(kept.data(), Eigen::Index(kept.size() / 3), 3);
+  G.conservativeResize(kept, 3);
   Eigen::VectorXi unused;
   remove_unreferenced(W, G, CV, CF, unused);
   stats.unreferenced_vertices = W.rows() - CV.rows();

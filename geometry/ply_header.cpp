@@ -98,7 +98,7 @@ int PlyElement::find(std::string_view property_name) const {
   return -1;
 }
 
-PlyHeader read_ply_header(std::string_view bytes, const std::string& path) {
+PlyHeader read_ply_header(std::string_view bytes, const std::string& path, uint64_t file_size) {
   TextCursor in{bytes, path};
   if (in.rest_of_line() != "ply") in.fail("expected 'ply' as the first line (not a PLY file?)");
   PlyHeader h;
@@ -130,7 +130,7 @@ PlyHeader read_ply_header(std::string_view bytes, const std::string& path) {
   if (!has_format) in.fail("expected a 'format' line in the header");
   h.body_offset = in.pos;
   h.body_line = in.line;
-  check_counts_fit(h, bytes.size() - h.body_offset, path);
+  check_counts_fit(h, (file_size > 0 ? file_size : bytes.size()) - h.body_offset, path);
   return h;
 }
 

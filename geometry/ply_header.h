@@ -49,7 +49,8 @@ struct PlyHeader {
   int64_t body_line = 0;   // its line number, for ASCII bodies
 };
 
-// Parses and checks the header at the start of `bytes` (the whole file read from `path`).
-PlyHeader read_ply_header(std::string_view bytes, const std::string& path);
+// Parses and checks the header at the start of `bytes` (the whole file read from `path`, or only
+// its beginning when file_size, the size of the whole file, is given).
+PlyHeader read_ply_header(std::string_view bytes, const std::string& path, uint64_t file_size = 0);
 
 }  // namespace qloss

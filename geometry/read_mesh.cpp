@@ -12,9 +12,14 @@
 
 namespace qloss {
 
-void read_mesh(const std::string& path, MatrixX3d& V, MatrixX3i& F) {
+std::string mesh_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+
+void read_mesh(const std::string& path, MatrixX3d& V, MatrixX3i& F) {
+  const std::string ext = mesh_extension(path);
   if (ext == ".obj") return read_obj(path, V, F);
   if (ext == ".ply") return read_ply(path, V, F);
   if (ext == ".off") return read_off(path, V, F);

@@ -17,4 +17,7 @@ namespace qloss {
 //   F  #F by 3 triangles (0-based indices into V); empty for a PLY point cloud
 void read_mesh(const std::string& path, MatrixX3d& V, MatrixX3i& F);
 
+// The extension that picks the reader, lower-cased with its dot (".obj"); "" when there is none.
+std::string mesh_extension(const std::string& path);
+
 }  // namespace qloss

@@ -50,11 +50,22 @@ bool starts_element(std::string_view line, char kind) {
   return line.size() >= 2 && line[0] == kind && (line[1] == ' ' || line[1] == '\t');
 }
 
-// What check_lines reads itself: the coordinates of every "v" line and the number of every "f" line.
+// What check_lines reads itself: the coordinates of every "v" line, and how many "f" lines and
+// triangles (a face of k corners is k - 2) there are.
 struct ObjLines {
   std::vector<double> xyz;  // 3 #V
-  std::vector<int64_t> face_lines;
+  int64_t faces = 0, triangles = 0;
 };
+
+// The line number of the face-th "f" line (0-based), found again for a message: the lines of
+// the faces are not stored (8 bytes per face).
+int64_t face_line(std::string_view bytes, int64_t face) {
+  int64_t found = 0, seen = 0;
+  for_each_line(bytes, [&](int64_t number, std::string_view line) {
+    if (starts_element(line, 'f') && seen++ == face) found = number;
+  });
+  return found;
+}
 
 // Checks what tinyobjloader does not: each "v" line has three finite numbers and each "f" line
 // at least three vertices, each starting with an integer in the int range (tinyobjloader reads it
@@ -76,7 +87,8 @@ ObjLines check_lines(std::string_view bytes, const std::string& path) {
           words.fail("expected a vertex index (an integer in [", INT_MIN, ", ", INT_MAX, "]), found ", quoted(index));
       }
       if (corners < 3) words.fail("expected a face with at least 3 vertices, found ", corners);
-      lines.face_lines.push_back(number);
+      ++lines.faces;
+      lines.triangles += corners - 2;
       return;
     }
     for (const std::string_view what : {"the vertex x coordinate", "the vertex y coordinate", "the vertex z coordinate"})
@@ -85,29 +97,30 @@ ObjLines check_lines(std::string_view bytes, const std::string& path) {
   return lines;
 }
 
+// The mesh takes check_lines' coordinates (mesh.xyz) once tinyobjloader has found as many
+// vertices; until then `vertices` counts them, so a face's negative indices count back from there.
 struct ObjState {
   std::string path;
-  ObjLines lines;  // coordinates, and the line of each face for messages
+  std::string_view bytes;  // the file, to find a face's line for a message
+  ObjLines lines;          // coordinates and counts
   MeshBuilder mesh;
-  size_t faces_seen = 0;
+  int64_t vertices = 0, faces_seen = 0;
   std::vector<int64_t> corners;
 };
 
 void on_vertex(void* user, double, double, double, double) {
   ObjState& s = *static_cast<ObjState*>(user);
-  const size_t at = s.mesh.xyz.size();
-  QLOSS_CHECK(at < s.lines.xyz.size(), s.path, ": tinyobjloader found a vertex that is not a 'v' line");
-  s.mesh.xyz.insert(s.mesh.xyz.end(), s.lines.xyz.begin() + long(at), s.lines.xyz.begin() + long(at + 3));
+  QLOSS_CHECK(3 * size_t(s.vertices) < s.lines.xyz.size(), s.path, ": tinyobjloader found a vertex that is not a 'v' line");
+  ++s.vertices;
 }
 
 void on_face(void* user, tinyobj::index_t* indices, int count) {
   ObjState& s = *static_cast<ObjState*>(user);
-  const std::vector<int64_t>& face_lines = s.lines.face_lines;
-  QLOSS_CHECK(s.faces_seen < face_lines.size(), s.path, ": tinyobjloader found a face after line ",
-              face_lines.empty() ? 0 : face_lines.back(), " that is not an 'f' line");
-  const int64_t line = face_lines[s.faces_seen++];
-  const auto fail_here = [&](const auto&... args) { fail(s.path, ":", line, ": ", args...); };
-  const int64_t defined = s.mesh.vertex_count();
+  QLOSS_CHECK(s.faces_seen < s.lines.faces, s.path, ": tinyobjloader found a face after line ",
+              s.lines.faces == 0 ? 0 : face_line(s.bytes, s.lines.faces - 1), " that is not an 'f' line");
+  const int64_t face = s.faces_seen++;
+  const auto fail_here = [&](const auto&... args) { fail(s.path, ":", face_line(s.bytes, face), ": ", args...); };
+  const int64_t defined = s.vertices;
   s.corners.resize(size_t(count));
   for (int k = 0; k < count; ++k) {
     const int i = indices[k].vertex_index;
@@ -126,7 +139,9 @@ void read_obj(const std::string& path, MatrixX3d& V, MatrixX3i& F) {
 void parse_obj(std::string_view bytes, const std::string& path, MatrixX3d& V, MatrixX3i& F) {
   ObjState state;
   state.path = path;
+  state.bytes = bytes;
   state.lines = check_lines(bytes, path);
+  state.mesh.tri.reserve(3 * size_t(state.lines.triangles));
   MemoryBuffer buffer(bytes);
   std::istream in(&buffer);
   tinyobj::callback_t callbacks;
@@ -135,6 +150,8 @@ void parse_obj(std::string_view bytes, const std::string& path, MatrixX3d& V, Ma
   std::string warn, err;
   if (!tinyobj::LoadObjWithCallback(in, callbacks, &state, nullptr, &warn, &err))
     fail(path, ": tinyobjloader failed: ", err);
+  state.lines.xyz.resize(3 * size_t(state.vertices));  // tinyobjloader found every 'v' line (else on_vertex failed)
+  state.mesh.xyz = std::move(state.lines.xyz);
   state.mesh.finish(V, F);
 }
 

@@ -11,6 +11,7 @@
 // "facet normal nx ny nz / outer loop / vertex x y z (3 times) / endloop / endfacet", then
 // "endsolid name"; several solids may follow one another.
 #pragma once
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -23,5 +24,9 @@ void read_stl(const std::string& path, MatrixX3d& V, MatrixX3i& F);
 
 // The same from the file's bytes already in memory; `path` only names them in errors.
 void parse_stl(std::string_view bytes, const std::string& path, MatrixX3d& V, MatrixX3i& F);
+
+// Whether a file of file_size bytes that starts with `head` (at least its first 84 bytes, or all
+// of a shorter file) is ASCII by the rule above.
+bool stl_is_ascii(std::string_view head, uint64_t file_size);
 
 }  // namespace qloss

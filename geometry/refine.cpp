@@ -78,8 +78,7 @@ struct Refinement {
 
 }  // namespace
 
-void refine(const MatrixX3d& V, const MatrixX3i& F, int target_vertices, MatrixX3d& Vout,
-            MatrixX3i& Fout) {
+int refine_splits(const MatrixX3d& V, const MatrixX3i& F, int target_vertices) {
   const int nv = static_cast<int>(V.rows());
   std::vector<uint8_t> referenced(nv, 0);
   for (Eigen::Index i = 0; i < F.size(); ++i) {
@@ -90,8 +89,13 @@ void refine(const MatrixX3d& V, const MatrixX3i& F, int target_vertices, MatrixX
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     QLOSS_CHECK(F(f, 0) != F(f, 1) && F(f, 1) != F(f, 2) && F(f, 2) != F(f, 0), "refine: face ", f,
                 " repeats a vertex");
-  const int splits =
-      target_vertices - static_cast<int>(std::count(referenced.begin(), referenced.end(), 1));
+  return std::max(0, target_vertices - static_cast<int>(std::count(referenced.begin(), referenced.end(), 1)));
+}
+
+void refine(const MatrixX3d& V, const MatrixX3i& F, int target_vertices, MatrixX3d& Vout,
+            MatrixX3i& Fout) {
+  const int nv = static_cast<int>(V.rows());
+  const int splits = refine_splits(V, F, target_vertices);
   if (splits <= 0) {
     Vout = V;
     Fout = F;

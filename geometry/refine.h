@@ -23,4 +23,8 @@ namespace qloss {
 void refine(const MatrixX3d& V, const MatrixX3i& F, int target_vertices, MatrixX3d& Vout,
             MatrixX3i& Fout);
 
+// s above: how many midpoints refine would add (0: it would only copy the mesh). Checks F as
+// refine does (indices in range, no face repeating a vertex; throws).
+int refine_splits(const MatrixX3d& V, const MatrixX3i& F, int target_vertices);
+
 }  // namespace qloss

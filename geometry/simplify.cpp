@@ -16,7 +16,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <queue>
 #include <tuple>
 #include <vector>
 
@@ -30,21 +29,54 @@ namespace {
 
 using Quadric = Eigen::Matrix4d;
 
+// 24 bytes: the heap holds about 1.5 of them per input triangle. The placement is kept as its
+// index into placements(), recomputed when the candidate is popped: a candidate that is not stale
+// has the quadrics and positions of u and v it was pushed with, so the recomputed point has the
+// same bits. A stamp counts the collapses of its vertex, so it stays below the vertex count,
+// which simplify() checks is below 2^30.
 struct Candidate {
   double priority;  // the quadric cost, penalised for badly shaped faces (see Collapser::push)
   int u, v;         // u < v; v collapses into u
-  uint32_t stamp_u, stamp_v;
-  Eigen::Vector3d p;
+  uint32_t stamp_u;
+  uint32_t stamp_v : 30;
+  uint32_t placement : 2;  // index into placements(Q[u] + Q[v], V[u], V[v], min_rcond)
 };
+constexpr uint32_t kMaxStamp = (uint32_t(1) << 30) - 1;
 
-// Orders the priority queue so that the smallest (priority, u, v) is on top.
+// Orders the heap so that the smallest (priority, u, v) is on top; the stamps and the placement
+// make it a total order, so which of two candidates pops first never depends on the heap's layout.
 struct Later {
   bool operator()(const Candidate& a, const Candidate& b) const {
-    return std::tie(a.priority, a.u, a.v) > std::tie(b.priority, b.u, b.v);
+    return std::make_tuple(a.priority, a.u, a.v, a.stamp_u, uint32_t(a.stamp_v), uint32_t(a.placement)) >
+           std::make_tuple(b.priority, b.u, b.v, b.stamp_u, uint32_t(b.stamp_v), uint32_t(b.placement));
   }
 };
 
-using Heap = std::priority_queue<Candidate, std::vector<Candidate>, Later>;
+// A binary heap in a vector (std::push_heap / pop_heap, as std::priority_queue). When the vector
+// is full, the stale candidates are dropped before it may grow, and it grows by a quarter only
+// when they were fewer than a quarter: a popped stale candidate is dropped anyway, and Later is a
+// total order, so what pops is the same. Without this the stale candidates of a big mesh
+// outnumber the live ones (the vector grew to 4 million for 1.5 million edges).
+struct Heap {
+  std::vector<Candidate> items;
+
+  bool empty() const { return items.empty(); }
+  const Candidate& top() const { return items.front(); }
+  void pop() {
+    std::pop_heap(items.begin(), items.end(), Later{});
+    items.pop_back();
+  }
+  template <class Stale>
+  void push(const Candidate& c, const Stale& stale) {
+    if (items.size() == items.capacity() && !items.empty()) {
+      std::erase_if(items, stale);
+      std::make_heap(items.begin(), items.end(), Later{});
+      if (4 * items.size() > 3 * items.capacity()) items.reserve(items.capacity() + items.capacity() / 4);
+    }
+    items.push_back(c);
+    std::push_heap(items.begin(), items.end(), Later{});
+  }
+};
 
 double quadric_cost(const Quadric& Q, const Eigen::Vector3d& p) {
   const Eigen::Vector4d x(p.x(), p.y(), p.z(), 1.0);
@@ -127,13 +159,12 @@ struct Collapser {
     const int u = std::min(a, b), v = std::max(a, b);
     if (M.frozen[u] || M.frozen[v]) return;  // never collapses: not worth blocking
     const Quadric Quv = Q[u] + Q[v];
-    const std::vector<Eigen::Vector3d> P =
-        placements(Quv, M.V.row(u).transpose(), M.V.row(v).transpose(), min_rcond);
+    const std::vector<Eigen::Vector3d> P = placements_of(u, v, Quv);
     std::vector<std::pair<double, int>> order;  // (cost, index into P)
     for (int i = 0; i < static_cast<int>(P.size()); ++i)
       order.push_back({std::max(cost_floor, quadric_cost(Quv, P[i])), i});
     std::sort(order.begin(), order.end());
-    Candidate best{std::numeric_limits<double>::infinity(), u, v, M.stamp[u], M.stamp[v], {}};
+    Candidate best{std::numeric_limits<double>::infinity(), u, v, M.stamp[u], M.stamp[v], 0};
     for (const auto& [cost, i] : order) {
       if (cost >= best.priority) break;
       const double quality = collapse_quality(M, u, v, P[i], min_cos);
@@ -142,13 +173,17 @@ struct Collapser {
           quality < quality_threshold ? cost * (quality_threshold / quality) : cost;
       if (priority < best.priority) {
         best.priority = priority;
-        best.p = P[i];
+        best.placement = uint8_t(i);
       }
     }
     if (best.priority < std::numeric_limits<double>::infinity())
-      heap.push(best);
+      heap.push(best, [&](const Candidate& c) { return is_stale(M, c); });
     else
       block(u, v);
+  }
+
+  std::vector<Eigen::Vector3d> placements_of(int u, int v, const Quadric& Quv) const {
+    return placements(Quv, M.V.row(u).transpose(), M.V.row(v).transpose(), min_rcond);
   }
 
   void block(int u, int v) {
@@ -157,6 +192,10 @@ struct Collapser {
   }
 
   void push_all() {
+    size_t edges = 0;  // the heap's first size: room for every edge, so it never grows in here
+    for (int u = 0; u < static_cast<int>(M.V.rows()); ++u)
+      for (int w : vertex_neighbors(M, u)) edges += u < w;
+    heap.items.reserve(edges);
     for (int u = 0; u < static_cast<int>(M.V.rows()); ++u)
       for (int w : vertex_neighbors(M, u))
         if (u < w) push(u, w);
@@ -172,11 +211,12 @@ struct Collapser {
         block(c.u, c.v);
         continue;
       }
-      if (collapse_quality(M, c.u, c.v, c.p, min_cos) < 0.0) {  // a neighbour moved since
+      const Eigen::Vector3d p = placements_of(c.u, c.v, Q[c.u] + Q[c.v])[c.placement];
+      if (collapse_quality(M, c.u, c.v, p, min_cos) < 0.0) {  // a neighbour moved since
         push(c.u, c.v);
         continue;
       }
-      collapse_edge(c.u, c.v, c.p, M);
+      collapse_edge(c.u, c.v, p, M);
       Q[c.u] += Q[c.v];
       blocked[c.u].clear();  // all its edges are pushed again just below
       blocked[c.v].clear();
@@ -206,6 +246,7 @@ void simplify(const MatrixX3d& V, const MatrixX3i& F, int target_vertices, Matri
   QLOSS_CHECK(options.max_normal_angle > 0.0 && options.max_normal_angle <= 180.0,
               "simplify: max_normal_angle is ", options.max_normal_angle,
               ", expected (0, 180] degrees");
+  QLOSS_CHECK(V.rows() <= kMaxStamp, "simplify: the mesh has ", V.rows(), " vertices, more than ", kMaxStamp);
   Collapser C;
   collapse_mesh(V, F, C.M);
   QLOSS_CHECK(C.M.live_vertices >= target_vertices, "simplify: the mesh has ", C.M.live_vertices,

@@ -1,45 +1,43 @@
 // weld_vertices.cpp: exact vertex welding (see weld_vertices.h).
 #include "geometry/weld_vertices.h"
 
-#include <array>
 #include <bit>
-#include <cstdint>
-#include <unordered_map>
 
 #include "core/rng.h"
 
 namespace qloss {
 namespace {
 
-// A vertex key: the bit patterns of its coordinates, with -0.0 folded onto 0.0.
-using Key = std::array<uint64_t, 3>;
-
-struct KeyHash {
-  size_t operator()(const Key& k) const {
-    return static_cast<size_t>(splitmix64(k[0] ^ splitmix64(k[1] ^ splitmix64(k[2]))));
-  }
-};
-
-Key key_of(const Eigen::RowVector3d& p) {
-  Key k;
-  for (int c = 0; c < 3; ++c) k[c] = std::bit_cast<uint64_t>(p[c] == 0.0 ? 0.0 : p[c]);
-  return k;
-}
+// A coordinate's bit pattern, with -0.0 folded onto 0.0.
+uint64_t bits_of(double x) { return std::bit_cast<uint64_t>(x == 0.0 ? 0.0 : x); }
 
 }  // namespace
 
+// Position i is xyz[3i..3i+2]; while add() looks up a new position, it sits at the end of xyz.
+uint64_t VertexWelder::Hash::operator()(int i) const {
+  const double* p = xyz->data() + 3 * size_t(i);
+  return splitmix64(bits_of(p[0]) ^ splitmix64(bits_of(p[1]) ^ splitmix64(bits_of(p[2]))));
+}
+
+bool VertexWelder::Equal::operator()(int i, int j) const {
+  const double *p = xyz->data() + 3 * size_t(i), *q = xyz->data() + 3 * size_t(j);
+  return bits_of(p[0]) == bits_of(q[0]) && bits_of(p[1]) == bits_of(q[1]) && bits_of(p[2]) == bits_of(q[2]);
+}
+
+VertexWelder::VertexWelder() : table_(Hash{&xyz}, Equal{&xyz}) {}
+int VertexWelder::add(double x, double y, double z) {
+  const int fresh = int(xyz.size() / 3);
+  xyz.insert(xyz.end(), {x, y, z});
+  const int found = table_.find_or_insert(fresh);
+  if (found != fresh) xyz.resize(xyz.size() - 3);
+  return found;
+}
+
 void weld_vertices(const MatrixX3d& V, MatrixX3d& U, Eigen::VectorXi& J) {
-  std::unordered_map<Key, int, KeyHash> first;  // key -> row of U
-  first.reserve(static_cast<size_t>(V.rows()));
+  VertexWelder welder;
   J.resize(V.rows());
-  std::vector<Eigen::Index> kept;  // rows of V that start a new vertex of U
-  for (Eigen::Index v = 0; v < V.rows(); ++v) {
-    const auto [it, inserted] = first.try_emplace(key_of(V.row(v)), static_cast<int>(kept.size()));
-    if (inserted) kept.push_back(v);
-    J(v) = it->second;
-  }
-  U.resize(static_cast<Eigen::Index>(kept.size()), 3);
-  for (size_t u = 0; u < kept.size(); ++u) U.row(static_cast<Eigen::Index>(u)) = V.row(kept[u]);
+  for (Eigen::Index v = 0; v < V.rows(); ++v) J(v) = welder.add(V(v, 0), V(v, 1), V(v, 2));
+  U = Eigen::Map<const MatrixX3d>(welder.xyz.data(), Eigen::Index(welder.xyz.size() / 3), 3);
 }
 
 }  // namespace qloss

@@ -1,6 +1,8 @@
 // test_mesh_io.cpp: every format reads what was written, by our writers or by hand.
 #include <doctest/doctest.h>
 
+#include "core/error.h"
+#include "geometry/mesh_counts.h"
 #include "geometry/read_mesh.h"
 #include "geometry/read_ply.h"
 #include "geometry/write_obj.h"
@@ -162,4 +164,48 @@ TEST_CASE("geometry: STL binary and ASCII, a cube welds to 8 vertices and 12 fac
   read_mesh(dir + "/ascii.stl", V2, F2);
   CHECK(V2.rows() == 8);
   check_same_triangles(V, F, V2, F2);
+
+  // mesh_counts: binary from the header, ASCII by its "facet" lines; 3 stored corners each.
+  for (const std::string name : {"cube.stl", "solid_binary.stl", "ascii.stl"}) {
+    const MeshCounts c = mesh_counts(dir + "/" + name);
+    CHECK_MESSAGE(c.triangles == 12, name);
+    CHECK_MESSAGE(c.vertices == 36, name);
+  }
+}
+
+TEST_CASE("geometry: mesh_counts gives the counts the readers read, without reading the mesh") {
+  const std::string dir = temp_dir("counts");
+  MatrixX3d V, V2;
+  MatrixX3i F, F2;
+  torus(7, 5, 1.0, 0.3, V, F);  // 35 vertices, 70 triangles
+  write_obj(dir + "/t.obj", V, F);
+  write_ply(dir + "/t.ply", V, F);
+  std::string off = "OFF\n# a comment\n" + std::to_string(V.rows()) + " " + std::to_string(F.rows()) + " 0\n";
+  for (Eigen::Index v = 0; v < V.rows(); ++v)
+    off += std::to_string(V(v, 0)) + " " + std::to_string(V(v, 1)) + " " + std::to_string(V(v, 2)) + "\n";
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    off += "3 " + std::to_string(F(f, 0)) + " " + std::to_string(F(f, 1)) + " " + std::to_string(F(f, 2)) + "\n";
+  write_bytes(dir + "/t.off", off);
+  for (const std::string name : {"t.obj", "t.ply", "t.off"}) {
+    read_mesh(dir + "/" + name, V2, F2);
+    const MeshCounts c = mesh_counts(dir + "/" + name);
+    CHECK_MESSAGE(c.vertices == uint64_t(V2.rows()), name);
+    CHECK_MESSAGE(c.triangles == uint64_t(F2.rows()), name);
+    CHECK(c.file_bytes == bytes_of(dir + "/" + name).size());
+  }
+  // An OBJ polygon of k corners is k - 2 triangles, as the reader fans it; lines may end in \r\n,
+  // and the 1 MiB chunks mesh_counts reads may end inside a line (here: 4 bytes into the first face).
+  const std::string vertices = "\r\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
+  std::string obj = "v 0 0 0\n" + std::string((1 << 20) - 8 - vertices.size() - 4, '#') + vertices;
+  obj += "f 1 2 3 4\r\n  f 1 2 3\nvt 0 0\nf 1/1 2/1 3/1 4/1";
+  write_bytes(dir + "/quads.obj", obj);
+  read_mesh(dir + "/quads.obj", V2, F2);
+  const MeshCounts c = mesh_counts(dir + "/quads.obj");
+  CHECK(c.vertices == uint64_t(V2.rows()));
+  CHECK(c.triangles == uint64_t(F2.rows()));
+  CHECK(c.triangles == 5);
+  // A header that does not parse gives 0 (the reader names the problem); no file is an error.
+  write_bytes(dir + "/bad.off", "OFF\nmany 3 0\n");
+  CHECK(mesh_counts(dir + "/bad.off").triangles == 0);
+  CHECK_THROWS_WITH_AS(mesh_counts(dir + "/none.ply"), doctest::Contains("none.ply"), Error);
 }
