@@ -142,6 +142,8 @@ qloss_usage_test(prep "--synthetic 3 --out x --test-fraction 1.5" "--test-fracti
 qloss_usage_test(prep "--synthetic 3 --out x --metro-samples 0" "--metro-samples must be in [1, 16777216], got 0")
 qloss_usage_test(prep "--synthetic 3 --out x --seed -2" "--seed must be in [0, ")
 qloss_usage_test(prep "--synthetic 3 --out x --threads 0" "--threads must be in [1, 1024], got 0")
+qloss_usage_test(prep "--synthetic 3 --out x --max-memory 5x" "--max-memory must be like 512M or 8G, got '5x'")
+qloss_usage_test(prep "--synthetic 3 --out x --max-memory -1G" "--max-memory must be like 512M or 8G, got '-1G'")
 qloss_usage_test(render "--bogus --out x.png" "unknown option '--bogus'")
 qloss_usage_test(render "--curves" "option --curves needs a value")
 qloss_usage_test(render "--curves m.csv" "--out PNG is required")
@@ -184,6 +186,11 @@ qloss_add_test(test_reliability LIBS qloss_tools SOURCES test_reliability.cpp)
 target_compile_definitions(test_reliability PRIVATE QLOSS_BINARY="$<TARGET_FILE:qloss>")
 add_dependencies(test_reliability qloss)
 qloss_add_test(test_soak LIBS qloss_tools SOURCES test_soak.cpp)
+# Bounded memory in prep (issue #30): a mesh that cannot fit is refused before it is read, under
+# RLIMIT_AS (skipped in the AddressSanitizer build) and under --max-memory.
+qloss_add_test(test_prep_memory LIBS qloss_tools SOURCES test_prep_memory.cpp)
+target_compile_definitions(test_prep_memory PRIVATE QLOSS_BINARY="$<TARGET_FILE:qloss>")
+add_dependencies(test_prep_memory qloss)
 # A real-data test without ../shared must be reported as skipped: its executable exits 77.
 add_test(NAME "tests: a real-data test without ../shared exits 77 (ctest: skipped)"
          COMMAND sh -c "QLOSS_SHARED=/nonexistent '$<TARGET_FILE:test_prep>' '-tc=prep: the paper*'; test $? -eq 77")

@@ -2,6 +2,7 @@
 add_library(qloss_prep STATIC
   prep_split.cpp
   prep_sources.cpp
+  prep_memory.cpp
   prep_pipeline.cpp
   prep_summary.cpp
   sample_annotation.cpp

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <numeric>
 #include <set>
 
@@ -146,13 +147,29 @@ static PrepRow prepare_component(const PrepSource& src, int c, const MatrixX3d& 
 
 // Every row of one source. Never throws: it runs inside the parallel loop, where an exception
 // cannot leave (core/error.h), so each failure becomes its row's status.
-static std::vector<PrepRow> prepare_source(const PrepSource& src, const std::string& dir, const PrepOptions& o) {
+// The memory of a source stays counted in the gate until its last component is done (RAII).
+struct GatePass {
+  MemoryGate* gate = nullptr;
+  MemoryNeed need;
+  ~GatePass() {
+    if (gate) gate->leave(need);
+  }
+};
+
+static std::vector<PrepRow> prepare_source(const PrepSource& src, const std::string& dir, const PrepOptions& o,
+                                           MemoryGate* gate) {
   const Clock::time_point t0 = Clock::now();
   PrepRow whole;
   whole.source = src.source;
   std::vector<MatrixX3d> Vs;
   std::vector<MatrixX3i> Fs;
+  GatePass pass;
   try {
+    if (gate && src.need) {
+      pass.need = src.need();
+      gate->enter(pass.need, src.source);
+      pass.gate = gate;
+    }
     MatrixX3d V;
     MatrixX3i F;
     src.load(V, F);
@@ -215,11 +232,13 @@ PrepResult prepare_dataset(const std::vector<PrepSource>& sources, const std::st
   // iteration writes only per_source[s] and its own sample files, so every output is the same at
   // any thread count.
   std::atomic<bool> write_failed{false};  // a sample could not be written: start no more sources
+  std::unique_ptr<MemoryGate> gate;
+  if (o.memory_room) gate = std::make_unique<MemoryGate>(o.memory_room);
 #pragma omp parallel for schedule(dynamic, 1) if (n > 1)
   for (int64_t i = 0; i < n; ++i) {
     if (write_failed) continue;
     const size_t s = order[size_t(i)];
-    per_source[s] = prepare_source(sources[s], dir, o);
+    per_source[s] = prepare_source(sources[s], dir, o, gate.get());
 #pragma omp critical(qloss_prep_progress)
     {
       for (const PrepRow& r : per_source[s]) {

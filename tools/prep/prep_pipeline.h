@@ -23,6 +23,7 @@
 
 #include "geometry/mesh.h"
 #include "geometry/parts/parts.h"
+#include "tools/prep/prep_memory.h"
 #include "tools/train/sample.h"
 
 namespace qloss {
@@ -34,6 +35,11 @@ struct PrepOptions {
   uint64_t seed = 1;                 // split, Metro samples, synthetic recipes
   int64_t metro_samples = 2000;      // uniform surface samples per mesh for the Hausdorff error
   bool progress = true;              // draw a progress bar on stderr
+  // What may still be allocated (tools/memory.h's available_memory, as `qloss prep` passes it):
+  // a source whose memory need (PrepSource::need) is more is refused before it is read, and
+  // sources run in parallel only while their needs fit together (tools/prep/prep_memory.h).
+  // Empty: no check.
+  std::function<MemoryRoom()> memory_room;
 };
 
 // One mesh to prepare: a file, or a generated part.
@@ -43,6 +49,7 @@ struct PrepSource {
   bool named = false;    // a file named on the command line itself (its failure fails the run)
   uint64_t cost = 0;     // an estimate of the work (bytes, vertices): big sources are started first
   std::function<void(MatrixX3d& V, MatrixX3i& F)> load;  // reads or generates it; throws qloss::Error
+  std::function<MemoryNeed()> need;  // its estimated memory peak (prep_memory.h); empty: small (a generated part)
 };
 
 // One row of DIR/manifest.tsv: a component, or a whole source that yielded none.
@@ -70,7 +77,7 @@ struct PrepResult {
 
 // The sources for `qloss prep INPUT...`: each input is a mesh file (any extension: read_mesh
 // decides) or a folder searched recursively for .obj/.ply/.off/.stl (any case). All files are
-// sorted by path and duplicates removed; stems that two files share get "_<8 hex digits of
+// sorted by path and duplicates removed; each one's need is prep_memory_need of its file; stems that two files share get "_<8 hex digits of
 // FNV-1a(path)>" appended. A path that does not exist is kept as a named file (it fails when
 // read, with its reason in the manifest); a folder without meshes goes to `problems`.
 std::vector<PrepSource> mesh_sources(const std::vector<std::string>& inputs, std::vector<std::string>& problems);

@@ -64,6 +64,7 @@ std::vector<PrepSource> mesh_sources(const std::vector<std::string>& inputs, std
     const uintmax_t bytes = fs::file_size(path, ec);
     s.cost = ec ? 0 : uint64_t(bytes);
     s.load = [path = path](MatrixX3d& V, MatrixX3i& F) { read_mesh(path, V, F); };  // clang 14 cannot capture a binding
+    s.need = [path = path] { return prep_memory_need(path); };
     sources.push_back(std::move(s));
   }
   return sources;
