@@ -192,10 +192,10 @@ struct Collapser {
   }
 
   void push_all() {
-    size_t edges = 0;  // the heap's first size: room for every edge, so it never grows in here
+    size_t edges = 0;  // room for every edge and a quarter more: the first collapses need not grow it
     for (int u = 0; u < static_cast<int>(M.V.rows()); ++u)
       for (int w : vertex_neighbors(M, u)) edges += u < w;
-    heap.items.reserve(edges);
+    heap.items.reserve(edges + edges / 4);
     for (int u = 0; u < static_cast<int>(M.V.rows()); ++u)
       for (int w : vertex_neighbors(M, u))
         if (u < w) push(u, w);

@@ -64,7 +64,7 @@ static const char* kPrepHelp =
     "MemAvailable, the room under the memory cgroup's limit, under RLIMIT_AS and RLIMIT_DATA, and\n"
     "--max-memory) is refused before it is read: it fails naming the estimate and the available memory,\n"
     "instead of the kernel killing prep. Files run in parallel only while their estimates fit together.\n"
-    "Measured peak: 265 bytes per input triangle in every format (tools/prep/README.md).\n";
+    "Measured peak: 216-218 bytes per input triangle in every format (tools/prep/README.md).\n";
 
 // --max-memory: a byte count with an optional decimal suffix k, M, G or T ("0": none given).
 static int64_t memory_size(const std::string& text) {
@@ -104,10 +104,13 @@ static int prep_command(int argc, char** argv) {
   if (synthetic == 0 && inputs.empty())
     throw UsageError("nothing to prepare: give mesh files or folders, or --synthetic N");
   set_num_threads(int(threads));
-  // Blocks of 1 MiB and more are mapped on their own and given back when freed: glibc otherwise
-  // raises this threshold as big blocks are freed and keeps later ones in its heap, where the
-  // freed memory of one stage (a read file) stays resident under the next (tools/prep/README.md).
+  // main.cpp keeps freed memory for training's next step (no mmap, no trimming); prep's stages
+  // allocate different things, and memory one stage freed (the file read, the simplifier's heap)
+  // would stay resident under the next. So blocks of 1 MiB and more are mapped on their own and
+  // given back when freed, and the heap's top is trimmed (tools/prep/README.md).
+  mallopt(M_MMAP_MAX, 65536);  // glibc's default
   mallopt(M_MMAP_THRESHOLD, 1 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 20);
   o.memory_room = [max_memory] {
     const AvailableMemory m = available_memory(max_memory);
     return MemoryRoom{m.bytes, m.detail};

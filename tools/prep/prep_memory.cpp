@@ -10,9 +10,9 @@ namespace qloss {
 namespace {
 
 // Peak resident bytes per input triangle, measured on meshes of 1 million triangles and half a
-// million vertices in each format (265 after simplification, the peak; while reading, the file
-// and 45-60 more), rounded up (tools/prep/README.md).
-constexpr int64_t kBytesPerTriangle = 280;
+// million vertices in each format (216-218, in simplification; while reading, the file and 45-60
+// more), with a tenth more for safety (tools/prep/README.md).
+constexpr int64_t kBytesPerTriangle = 240;
 constexpr int64_t kReadBytesPerTriangle = 100;  // beside the file, while it is read
 constexpr int64_t kProgramBytes = 64000000;     // the program, its threads and small buffers
 

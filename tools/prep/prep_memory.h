@@ -2,11 +2,11 @@
 // header before it is read, and the gate that refuses a mesh that cannot fit instead of letting
 // the kernel kill the run.
 //
-// The estimate is from the triangles that geometry/mesh_counts.h finds: 280 bytes each (the peak,
+// The estimate is from the triangles that geometry/mesh_counts.h finds: 240 bytes each (the peak,
 // in simplification), or while the file is read the file itself (read whole into memory) and 100
 // bytes each if that is more (an ASCII STL), plus 64 MB for the program. The rates are the peak
 // resident memory measured per input triangle on meshes of 1 million triangles in each format
-// (tools/prep/README.md), rounded up; they assume about one vertex per two triangles, as a closed
+// (tools/prep/README.md), with a tenth more; they assume about one vertex per two triangles, as a closed
 // mesh has (an STL whose corners do not weld has 6 times as many vertices, and needs more).
 //
 // The gate lets sources run in parallel only while their estimates fit in the memory that was
