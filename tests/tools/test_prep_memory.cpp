@@ -12,12 +12,14 @@
 
 #include <sys/resource.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include "geometry/parts/parts.h"
 #include "geometry/write_obj.h"
 #include "tests/tools/run_qloss.h"
+#include "tools/memory.h"
 
 namespace qloss::test {
 
@@ -55,6 +57,25 @@ static void check_refused(const Ran& r, const std::string& dir, const std::strin
   CHECK_MESSAGE(contains(r.output, "refused before reading it"), r.output);
   CHECK(fs::exists(out + "/samples/part_c0.safetensors"));
   CHECK(contains(bytes_of(out + "/manifest.tsv"), dir + "/big.stl\t-\tfailed:"));
+}
+
+TEST_CASE("memory: available_memory is the smallest of its bounds, and names each") {
+  const AvailableMemory capped = available_memory(1000);
+  CHECK(capped.bytes == 1000);
+  CHECK_MESSAGE(contains(capped.detail, "--max-memory 1 kB"), capped.detail);
+  const AvailableMemory free = available_memory();
+  CHECK(free.bytes > 1000);
+  CHECK_MESSAGE(contains(free.detail, "MemAvailable "), free.detail);
+#if !defined(__SANITIZE_ADDRESS__)  // ASan's own allocations would fail under the data limit
+  const Ran limited = run_forked([] {
+    const rlimit r{rlim_t(1) << 30, rlim_t(1) << 30};
+    ::setrlimit(RLIMIT_DATA, &r);
+    const AvailableMemory m = available_memory();
+    std::printf("%s\n", m.detail.c_str());
+    return m.bytes < (int64_t(1) << 30) && contains(m.detail, "RLIMIT_DATA 1.07 GB with ") ? 0 : 1;
+  });
+  CHECK_MESSAGE(limited.code == 0, limited.output);
+#endif
 }
 
 TEST_CASE("memory: under RLIMIT_AS a mesh that cannot fit is refused before it is read, and a normal one prepares") {
