@@ -29,7 +29,12 @@ std::string prep_memory_rates() {
 }
 
 MemoryNeed prep_memory_need(const std::string& path) {
-  const MeshCounts c = mesh_counts(path);
+  MeshCounts c;
+  try {
+    c = mesh_counts(path);
+  } catch (const Error&) {  // missing, unreadable, no mesh extension: the reader names the problem
+    return {};
+  }
   MemoryNeed need;
   const int64_t triangles = int64_t(c.triangles);
   need.bytes = kProgramBytes + std::max(kBytesPerTriangle * triangles, int64_t(c.file_bytes) + kReadBytesPerTriangle * triangles);

@@ -34,8 +34,8 @@ struct MemoryNeed {
   std::string from;  // e.g. "1002528 triangles, 3007584 stored vertices, a 50.1 MB file"
 };
 
-// The estimated peak for preparing the mesh file at `path` (throws qloss::Error when it cannot
-// be opened or has no mesh extension: the reader would refuse it too).
+// The estimated peak for preparing the mesh file at `path`; 0 bytes when the file cannot be
+// counted (missing, unreadable, no mesh extension), so that its reader names the problem.
 MemoryNeed prep_memory_need(const std::string& path);
 
 // The rates of the estimate, in words, for --help.

@@ -145,8 +145,6 @@ static PrepRow prepare_component(const PrepSource& src, int c, const MatrixX3d& 
   return row;
 }
 
-// Every row of one source. Never throws: it runs inside the parallel loop, where an exception
-// cannot leave (core/error.h), so each failure becomes its row's status.
 // The memory of a source stays counted in the gate until its last component is done (RAII).
 struct GatePass {
   MemoryGate* gate = nullptr;
@@ -156,6 +154,8 @@ struct GatePass {
   }
 };
 
+// Every row of one source. Never throws: it runs inside the parallel loop, where an exception
+// cannot leave (core/error.h), so each failure becomes its row's status.
 static std::vector<PrepRow> prepare_source(const PrepSource& src, const std::string& dir, const PrepOptions& o,
                                            MemoryGate* gate) {
   const Clock::time_point t0 = Clock::now();

@@ -77,9 +77,10 @@ struct PrepResult {
 
 // The sources for `qloss prep INPUT...`: each input is a mesh file (any extension: read_mesh
 // decides) or a folder searched recursively for .obj/.ply/.off/.stl (any case). All files are
-// sorted by path and duplicates removed; each one's need is prep_memory_need of its file; stems that two files share get "_<8 hex digits of
+// sorted by path and duplicates removed; stems that two files share get "_<8 hex digits of
 // FNV-1a(path)>" appended. A path that does not exist is kept as a named file (it fails when
-// read, with its reason in the manifest); a folder without meshes goes to `problems`.
+// read, with its reason in the manifest); a folder without meshes goes to `problems`. Each
+// source's need is prep_memory_need of its file.
 std::vector<PrepSource> mesh_sources(const std::vector<std::string>& inputs, std::vector<std::string>& problems);
 
 // The sources for `qloss prep --synthetic N`: one per recipe (geometry/parts/parts.h), stem
