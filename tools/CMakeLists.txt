@@ -4,6 +4,7 @@ add_subdirectory(render)
 add_subdirectory(prep)
 add_subdirectory(embedding)
 add_subdirectory(experiment)
+add_subdirectory(report)
 if(QLOSS_BUILD_MPI)
   add_subdirectory(mpi)  # qloss-mpi, dynamically linked (tools/mpi/CMakeLists.txt)
 endif()
@@ -23,8 +24,9 @@ add_library(qloss_tools STATIC
   embed_cmd.cpp
   interpolate_cmd.cpp
   export_cmd.cpp
+  report_cmd.cpp
 )
-target_link_libraries(qloss_tools PUBLIC qloss_train qloss_render qloss_prep qloss_embedding qloss_experiment)
+target_link_libraries(qloss_tools PUBLIC qloss_train qloss_render qloss_prep qloss_embedding qloss_experiment qloss_report)
 
 add_executable(qloss main.cpp)
 target_link_libraries(qloss PRIVATE qloss_tools)

@@ -25,6 +25,7 @@ extern const Command kEmbedCommand;
 extern const Command kNearestCommand;
 extern const Command kInterpolateCommand;
 extern const Command kExportCommand;
+extern const Command kReportCommand;
 
 // What the shared dispatcher (run_command) needs to know of the binary it runs in.
 struct Program {

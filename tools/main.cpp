@@ -16,7 +16,7 @@ using qloss::Command;
 const Command* const kCommands[] = {&qloss::kPrepCommand, &qloss::kTrainCommand, &qloss::kEvalCommand,
                                      &qloss::kReconstructCommand, &qloss::kExperimentCommand, &qloss::kEmbedCommand,
                                      &qloss::kNearestCommand, &qloss::kInterpolateCommand, &qloss::kExportCommand, &qloss::kBenchCommand,
-                                     &qloss::kRenderCommand};
+                                     &qloss::kRenderCommand, &qloss::kReportCommand};
 
 const char* kUsage = "usage: qloss [--help] [--version] <command> [<args>]";
 

@@ -226,28 +226,8 @@ std::vector<ShapeMetrics> parse_evaluation(const std::string& csv, const std::st
   return rows;
 }
 
-void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& out_dir, const std::string& title,
-                      const EvalOptions& options) {
+std::string evaluation_summary(const std::vector<ShapeMetrics>& rows) {
   QLOSS_CHECK(!rows.empty(), "evaluation: no shapes");
-  std::filesystem::create_directories(out_dir);
-  const std::string csv_path = out_dir + "/eval.csv", md_path = out_dir + "/eval.md";
-  std::ostringstream csv;
-  csv << kEvalCsvHeader;
-  char buf[256];
-  for (const ShapeMetrics& m : rows) {
-    std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%.6g,%.6g", m.name.c_str(), m.chamfer_x1e3, m.metro_x10, m.fscore,
-                  m.normal_consistency, m.quadric);
-    csv << buf;
-    std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%lld,%lld", m.edge_recall_1pct, m.edge_recall_2pct,
-                  m.edge_distance_mean, m.edge_distance_max, m.corner_recall_1pct, m.corner_recall_2pct,
-                  (long long)m.sharp_edges, (long long)m.corners);
-    csv << buf;
-    std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.6g,%.6g,%lld", m.annotated_recall_1pct, m.annotated_recall_2pct,
-                  m.annotated_distance_mean, m.annotated_near_detector_1pct, m.detector_near_annotated_1pct,
-                  (long long)m.annotated_segments);
-    csv << (m.annotated ? buf : ",,,,,,") << "\n";  // six empty cells without an annotation
-  }
-  write_file_atomically(csv_path, csv.str());
   auto column = [&](double ShapeMetrics::*f) {
     std::vector<double> v;
     for (const ShapeMetrics& m : rows) v.push_back(m.*f);
@@ -260,8 +240,8 @@ void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& 
   };
   const auto cd = column(&ShapeMetrics::chamfer_x1e3), metro_v = column(&ShapeMetrics::metro_x10);
   std::ostringstream md;
-  md << "# " << title << "\n\n" << rows.size() << " shapes.\n\n"
-     << "| metric | median | max | mean |\n|---|---|---|---|\n";
+  char buf[256];
+  md << "| metric | median | max | mean |\n|---|---|---|---|\n";
   std::snprintf(buf, sizeof buf, "| Chamfer distance x10^3 | %.4g | %.4g | %.4g |\n| Metro error x10 | %.4g | %.4g | %.4g |\n",
                 median_defined(cd), *std::max_element(cd.begin(), cd.end()), mean(cd), median_defined(metro_v),
                 *std::max_element(metro_v.begin(), metro_v.end()), mean(metro_v));
@@ -293,6 +273,33 @@ void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& 
   sharp_row("sharp-edge distance, max over samples", &ShapeMetrics::edge_distance_max, true);
   sharp_row("corner recall at 1% of the diagonal", &ShapeMetrics::corner_recall_1pct, false);
   sharp_row("corner recall at 2% of the diagonal", &ShapeMetrics::corner_recall_2pct, false);
+  return md.str();
+}
+
+void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& out_dir, const std::string& title,
+                      const EvalOptions& options) {
+  QLOSS_CHECK(!rows.empty(), "evaluation: no shapes");
+  std::filesystem::create_directories(out_dir);
+  const std::string csv_path = out_dir + "/eval.csv", md_path = out_dir + "/eval.md";
+  std::ostringstream csv;
+  csv << kEvalCsvHeader;
+  char buf[256];
+  for (const ShapeMetrics& m : rows) {
+    std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%.6g,%.6g", m.name.c_str(), m.chamfer_x1e3, m.metro_x10, m.fscore,
+                  m.normal_consistency, m.quadric);
+    csv << buf;
+    std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%lld,%lld", m.edge_recall_1pct, m.edge_recall_2pct,
+                  m.edge_distance_mean, m.edge_distance_max, m.corner_recall_1pct, m.corner_recall_2pct,
+                  (long long)m.sharp_edges, (long long)m.corners);
+    csv << buf;
+    std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.6g,%.6g,%lld", m.annotated_recall_1pct, m.annotated_recall_2pct,
+                  m.annotated_distance_mean, m.annotated_near_detector_1pct, m.detector_near_annotated_1pct,
+                  (long long)m.annotated_segments);
+    csv << (m.annotated ? buf : ",,,,,,") << "\n";  // six empty cells without an annotation
+  }
+  write_file_atomically(csv_path, csv.str());
+  std::ostringstream md;
+  md << "# " << title << "\n\n" << rows.size() << " shapes.\n\n" << evaluation_summary(rows);
   md << "\nConventions: Chamfer = mean squared nearest-neighbour distance input→output plus output→input "
         "(2500 points each), x10^3. Metro = symmetric Hausdorff distance between the input mesh and the "
         "reconstructed AtlasNet patch meshes (20000 area-uniform samples per surface plus all vertices), x10. "

@@ -76,6 +76,10 @@ ShapeMetrics evaluate_shape(const Sample& s, const Reconstruction& r, uint64_t s
 void write_evaluation(const std::vector<ShapeMetrics>& rows, const std::string& out_dir, const std::string& title,
                       const EvalOptions& options = {});
 
+// eval.md's summary table ("| metric | median | max | mean |", a row per metric, the sharp-feature
+// rows over the shapes that have the feature), for other pages that show it (qloss report).
+std::string evaluation_summary(const std::vector<ShapeMetrics>& rows);
+
 // The rows of an eval.csv written by write_evaluation, as written (6 significant digits, nan where
 // undefined); `what` names it in errors, which give the line.
 std::vector<ShapeMetrics> parse_evaluation(const std::string& csv, const std::string& what);
