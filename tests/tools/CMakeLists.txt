@@ -235,3 +235,16 @@ else()
            COMMAND sh -c "echo 'skipped: qloss-mpi not built (QLOSS_MPI=OFF, the sanitizer build, or no MPI: apt-get install libopenmpi-dev openmpi-bin)'; exit 77")
   set_tests_properties("qloss-mpi: skipped: qloss-mpi not built" PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# qloss report (issue #31): its pieces in-process, then pages of a run and of an experiment opened in
+# headless Chromium (skipped, exit 77, where chromium is not installed; tools/install_deps.sh installs it).
+qloss_add_test(test_report LIBS qloss_tools SOURCES test_report.cpp)
+target_compile_definitions(test_report PRIVATE QLOSS_BINARY="$<TARGET_FILE:qloss>")
+add_dependencies(test_report qloss)
+add_test(NAME "qloss report: --help exits 0" COMMAND qloss report --help)
+set_tests_properties("qloss report: --help exits 0" PROPERTIES PASS_REGULAR_EXPRESSION "usage: qloss report")
+qloss_usage_test(report "" "give one run, model or experiment folder")
+qloss_usage_test(report "a b" "give one run, model or experiment folder")
+qloss_usage_test(report "r --bogus" "unknown option '--bogus'")
+qloss_usage_test(report "r --shapes -1" "--shapes must be in [0, 1000], got -1")
+qloss_usage_test(report "r --sharp-angle 0" "--sharp-angle must be in [0.01, 180], got 0")
