@@ -104,7 +104,7 @@ TEST_CASE("report: qloss's Markdown tables become escaped HTML tables") {
 const std::string kHostileName = "hex\"nut'<b>bold&amp;<!--";
 
 // Generated parts in a folder whose path holds "</script>", one test shape renamed to kHostileName,
-// and a run trained two epochs on them (a second model, whose reconstruction differs).
+// and a run (in that folder too) trained two epochs on them (a second model, whose reconstruction differs).
 struct Fixture {
   std::string data, run, shipped = std::string(QLOSS_SOURCE_DIR) + "/data/models/lite";
 };
@@ -113,7 +113,7 @@ static Fixture make_fixture(const std::string& tag) {
   Fixture f;
   const std::string base = temp_dir("report_" + tag);
   f.data = base + "/a</script><b>'\"/parts";
-  f.run = base + "/run";
+  f.run = base + "/a</script><b>'\"/run";  // its path is in the page's data: the label of its reconstructions
   const Ran prep = run_qloss("prep --synthetic 10 --test-fraction 0.4 --threads 2 --out " + shell_quoted(f.data));
   REQUIRE_MESSAGE(prep.code == 0, prep.output);
   std::vector<std::string> test = read_split(f.data, "test");
