@@ -4,8 +4,10 @@
 # 12 kinds, data/README.md), train the lite model with Chamfer + quadric loss, evaluate its final
 # model on the test split with the paper's metrics, render pictures, write a Markdown report, and
 # print the evaluation's summary table (Chamfer x10^3 and Metro x10 median / max, as the paper's
-# Table 1), the time of every step and the report's path. About 10 minutes, on any machine: the
-# training gets what is left of 9.5 minutes after the packages, the build and the prep
+# Table 1), the time of every step and the paths of the report and of its interactive page
+# (report.html: qloss report, 3D viewers of 6 test parts, this run's and the shipped model's).
+# About 10 minutes, on any machine: the training gets what is left of 9.5 minutes after the
+# packages, the build and the prep
 # (qloss train --time-budget), less 30 s for evaluation and pictures, and prints the epochs it chose.
 #
 # The recipe (README, "The demo's recipe", says why): 256 parts (232 to train, 24 to test), the
@@ -96,6 +98,11 @@ for name in $shapes; do
 done
 took render $t
 
+echo "== the interactive report (qloss report)"
+t=$SECONDS
+"$qloss" report "$dir/run" --eval "$dir/eval/eval.csv" --compare "$shipped" --out "$dir/report.html"
+took report $t
+
 report="$dir/report.md"
 {
   echo "# qloss demo report"
@@ -105,6 +112,9 @@ report="$dir/report.md"
   echo "recipe\") and every setting in run/config.json. The table is the final model (last.safetensors) on"
   echo "the test split, shapes never trained on. The paper trains 500 epochs; continue with:"
   echo "$qloss train --resume $dir/run --epochs 500"
+  echo
+  echo "The same run to turn in your hands, offline in any browser: [report.html](report.html) (the loss"
+  echo "curves, the evaluation and 3D viewers of six test parts, this run's and the shipped model's reconstructions)."
   echo
   sed -n '3,$p' "$dir/eval/eval.md"
   echo
@@ -138,3 +148,4 @@ echo "== time"
 printf '  %s\n' "${times[@]}"
 printf '  %-10s %4d s\n' total $((SECONDS - start))
 echo "report: $report"
+echo "interactive report: $dir/report.html"

@@ -9,12 +9,13 @@
 #   QLOSS_MPI=0           leave qloss-mpi out. By default the release build installs Open MPI
 #                         (libopenmpi-dev, openmpi-bin), builds qloss-mpi (-DQLOSS_MPI=ON) and runs
 #                         its tests; the sanitizer build leaves it out.
+# Both builds also install Chromium, in which tests/tools/test_report.cpp opens qloss report's page.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mpi=${QLOSS_MPI:-1}
 [ "${QLOSS_SANITIZE:-0}" = 1 ] && mpi=0
 source tools/install_deps.sh
-if [ "$mpi" = 1 ]; then qloss_install_deps mpi; else QLOSS_MPI=0 qloss_install_deps; fi
+if [ "$mpi" = 1 ]; then qloss_install_deps mpi browser; else QLOSS_MPI=0 qloss_install_deps browser; fi
 
 jobs=$(nproc)
 if [ "${QLOSS_SANITIZE:-0}" = 1 ]; then
