@@ -56,6 +56,7 @@ std::string loss_curves_svg(const MetricsTable& metrics) {
     << "<text class=\"axis\" x=\"" << kWidth - kRight << "\" y=\"" << kHeight - 8 << "\" text-anchor=\"end\">epoch " << e_hi
     << "</text>\n";
   int legend = 0;
+  const char* radius = epoch->size() > 80 ? "1.6" : "3";  // many epochs: small points, the line stays visible
   for (const Curve& c : kCurves) {
     const std::vector<double>* v = metrics.column(c.column);
     if (!v) continue;
@@ -67,7 +68,7 @@ std::string loss_curves_svg(const MetricsTable& metrics) {
       line << px << "," << py << " ";
       char title[96];
       std::snprintf(title, sizeof title, "epoch %g, %s %.6g", (*epoch)[r], c.label, y);
-      points << "<circle class=\"point " << c.css << "\" cx=\"" << px << "\" cy=\"" << py << "\" r=\"3\"><title>" << title
+      points << "<circle class=\"point " << c.css << "\" cx=\"" << px << "\" cy=\"" << py << "\" r=\"" << radius << "\"><title>" << title
              << "</title></circle>\n";
     }
     if (line.str().empty()) continue;
