@@ -2,7 +2,8 @@
 // (tools/report/run_report.h).
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "core/io/atomic_file.h"
@@ -14,6 +15,8 @@
 namespace qloss {
 
 namespace fs = std::filesystem;
+
+std::vector<std::string> comma_list(const std::string& text, const char* flag);  // train.cpp
 
 static const char* kReportUsage =
     "usage: qloss report RUN_DIR|EXPERIMENT_DIR [--out FILE.html] [--shapes N] [--data DIR] [--eval EVAL_CSV]\n"
@@ -45,15 +48,6 @@ static const char* kReportHelp =
     "The page checks itself when it opens: it reads its canvases back and writes what it drew into\n"
     "<pre id=\"qloss-selftest\"> (tests/tools/test_report.cpp opens it in headless Chromium).\n";
 
-static std::vector<std::string> comma_list(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 static int report_command(int argc, char** argv) {
   Args a(argc, argv, 2);
   if (a.help()) {
@@ -65,7 +59,8 @@ static int report_command(int argc, char** argv) {
   o.shapes = int(a.integer("shapes", o.shapes, 0, 1000));
   o.data = a.text("data", "");
   o.eval_csv = a.text("eval", "");
-  o.compare = comma_list(a.text("compare", ""));
+  const std::string compare = a.text("compare", "");
+  if (!compare.empty()) o.compare = comma_list(compare, "compare");
   o.sharp_angle = a.real("sharp-angle", o.sharp_angle, 0.01, 180.0);
   set_num_threads(int(a.integer("threads", num_threads(), 1, 1024)));
   a.finish();

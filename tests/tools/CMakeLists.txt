@@ -248,3 +248,7 @@ qloss_usage_test(report "a b" "give one run, model or experiment folder")
 qloss_usage_test(report "r --bogus" "unknown option '--bogus'")
 qloss_usage_test(report "r --shapes -1" "--shapes must be in [0, 1000], got -1")
 qloss_usage_test(report "r --sharp-angle 0" "--sharp-angle must be in [0.01, 180], got 0")
+qloss_usage_test(report "r --compare a,,b" "--compare: empty folder name in 'a,,b'")
+# Without chromium the browser cases report skipped (exit 77), never passed.
+add_test(NAME "tests: the report's browser test without chromium exits 77 (ctest: skipped)"
+         COMMAND sh -c "PATH=/nonexistent QLOSS_CHROMIUM= '$<TARGET_FILE:test_report>' '-tc=report: a run*'; test $? -eq 77")

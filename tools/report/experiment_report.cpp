@@ -84,7 +84,7 @@ ReportPage experiment_report(const ReportOptions& o) {
                   data + ", " + std::to_string(shapes.size()) + " shapes)";
   std::ostringstream body;
   const fs::path table = dir / "table1.md";
-  if (fs::exists(table)) body << "<h2>Table 1</h2>\n" << markdown_to_html(read_file_bytes(table.string()));
+  if (fs::exists(table)) body << markdown_to_html(read_file_bytes(table.string()));  // its own title is its first heading
   body << "<h2>Loss curves of the rows</h2>\n";
   for (const TableRow& r : rows)
     body << "<details><summary>" << escape_html(r.label) << "</summary>\n"
