@@ -36,8 +36,9 @@ static const char* kReportHelp =
     "                  and per shown shape of the first test block a viewer whose two sides each show the\n"
     "                  input or any row's reconstruction\n"
     "  --out FILE      the page (default: DIR/report.html)\n"
-    "  --shapes N      test shapes shown (default 6): the best, the median and the worst by Chamfer\n"
-    "                  (an experiment: its first row's), then the first ones of test.txt\n"
+    "  --shapes N      test shapes shown, 0 to 8 (default 6): the best, the median and the worst by\n"
+    "                  Chamfer (an experiment: its first row's), then the first ones of test.txt; each\n"
+    "                  has two WebGL canvases, and browsers keep at most 16 alive on one page\n"
     "  --data DIR      the dataset whose test split is shown (default: the run's own; an experiment: its\n"
     "                  first test block)\n"
     "  --eval FILE     a run: the eval.csv of this model on that test split (default RUN_DIR/eval_test/\n"
@@ -45,8 +46,9 @@ static const char* kReportHelp =
     "  --compare RUNS  a run: further runs or model folders (comma-separated) whose reconstructions of the\n"
     "                  same shapes can be picked on either side of each viewer\n"
     "  --sharp-angle DEG  the dihedral angle from which an input edge is sharp (default 30, as qloss eval)\n\n"
-    "The page checks itself when it opens: it reads its canvases back and writes what it drew into\n"
-    "<pre id=\"qloss-selftest\"> (tests/tools/test_report.cpp opens it in headless Chromium).\n";
+    "Opened as FILE.html#selftest, the page checks itself: it draws each layer, toggle and view, reads\n"
+    "its canvases back and writes what it drew into <pre id=\"qloss-selftest\"> (tests/tools/\n"
+    "test_report.cpp opens it so in headless Chromium).\n";
 
 static int report_command(int argc, char** argv) {
   Args a(argc, argv, 2);
@@ -56,7 +58,7 @@ static int report_command(int argc, char** argv) {
   }
   ReportOptions o;
   std::string out = a.text("out", "");
-  o.shapes = int(a.integer("shapes", o.shapes, 0, 1000));
+  o.shapes = int(a.integer("shapes", o.shapes, 0, 8));  // two WebGL canvases each: browsers keep 16 per page
   o.data = a.text("data", "");
   o.eval_csv = a.text("eval", "");
   const std::string compare = a.text("compare", "");

@@ -246,7 +246,8 @@ set_tests_properties("qloss report: --help exits 0" PROPERTIES PASS_REGULAR_EXPR
 qloss_usage_test(report "" "give one run, model or experiment folder")
 qloss_usage_test(report "a b" "give one run, model or experiment folder")
 qloss_usage_test(report "r --bogus" "unknown option '--bogus'")
-qloss_usage_test(report "r --shapes -1" "--shapes must be in [0, 1000], got -1")
+qloss_usage_test(report "r --shapes -1" "--shapes must be in [0, 8], got -1")
+qloss_usage_test(report "r --shapes 9" "--shapes must be in [0, 8], got 9")
 qloss_usage_test(report "r --sharp-angle 0" "--sharp-angle must be in [0.01, 180], got 0")
 qloss_usage_test(report "r --compare a,,b" "--compare: empty folder name in 'a,,b'")
 # Without chromium the browser cases report skipped (exit 77), never passed.

@@ -3,10 +3,11 @@
 //
 // find_chromium(): $QLOSS_CHROMIUM, else `chromium` or `chromium-browser` on the PATH, else "" (the
 // test then skips: tools/install_deps.sh installs chromium for tools/test.sh and CI).
-// dump_dom(page): the page's DOM after its scripts ran (`chromium --headless --dump-dom`), with
+// dump_dom(page): the DOM of page#selftest (viewer.js then runs its self-test) after its scripts ran (`chromium --headless --dump-dom`), with
 // --no-sandbox (CI runs as root, where Chromium's sandbox refuses to start) and WebGL on the
 // SwiftShader software renderer (--use-angle=swiftshader --enable-unsafe-swiftshader: there is no
-// GPU), in a profile folder of its own. pre_text(dom, id): the text of <pre id="ID" ...>, unescaped.
+// GPU), /tmp instead of /dev/shm (small in containers), in a profile folder of its own. The page's
+// scripts run before its load event, after which Chromium dumps the DOM. pre_text(dom, id): the text of <pre id="ID" ...>, unescaped.
 #pragma once
 #include <cctype>
 #include <cstdio>
@@ -47,9 +48,8 @@ inline std::string file_url(const std::string& path) {
 inline Ran dump_dom(const std::string& chromium, const std::string& page) {
   const std::string profile = temp_dir("chromium_profile");
   return run_shell("timeout 300 " + shell_quoted(chromium) +
-                   " --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader --disable-gpu-sandbox"
-                   " --no-first-run --user-data-dir=" + shell_quoted(profile) +
-                   " --virtual-time-budget=30000 --dump-dom " + shell_quoted(file_url(page)) + " 2>/dev/null");
+                   " --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader --disable-dev-shm-usage"
+                   " --no-first-run --user-data-dir=" + shell_quoted(profile) + " --dump-dom " + shell_quoted(file_url(page) + "#selftest") + " 2>/dev/null");
 }
 
 inline std::string pre_text(const std::string& dom, const std::string& id) {

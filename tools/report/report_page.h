@@ -4,11 +4,12 @@
 // (window.onerror, unhandled rejections, console.error) into <pre id="qloss-errors">. <body>: the
 // title and subtitle, the sections' HTML as given (settings, curves, tables: already escaped by
 // their makers), an empty <div id="viewers"> that viewer.js fills with one section per shape, the
-// self-test's <pre id="qloss-selftest">, the data as <script type="application/json"
-// id="qloss-data"> ({"kind", "grids": [triangles, ...], "shapes": [shape_view, ...]}, each
-// reconstruction's "F" an index into "grids", where every distinct patch triangulation is once; written by json_for_script) and
-// viewer.js inline. report.css and viewer.js are files of this folder, embedded at build time
-// (CMakeLists.txt: report_assets.h). Nothing is fetched: the page works offline.
+// self-test's <pre id="qloss-selftest"> (filled when the page is opened as report.html#selftest),
+// the data as <script type="application/json" id="qloss-data"> ({"kind", "grids": [triangles,
+// ...], "shapes": [shape_view, ...]}, each reconstruction's "F" an index into "grids", where every
+// distinct patch triangulation is once; written by json_for_script) and viewer.js inline.
+// report.css and viewer.js are files of this folder, embedded at build time (CMakeLists.txt:
+// report_assets.h). Nothing is fetched: the page works offline.
 #pragma once
 #include <string>
 #include <vector>

@@ -24,7 +24,7 @@ struct ReportOptions {
   std::string data;                  // the test shapes' dataset folder; empty: the run's own (experiment: its first test block)
   std::string eval_csv;              // run: an eval.csv of this model on that data's test split
   std::vector<std::string> compare;  // run: further runs or models to reconstruct the same shapes with
-  int shapes = 6;                    // viewers
+  int shapes = 6;                    // viewers (qloss report allows 8: two WebGL contexts each, 16 per page)
   double sharp_angle = 30.0;         // as qloss eval --sharp-angle
 };
 

@@ -17,12 +17,13 @@
 // Mouse: drag to orbit, right-drag or shift-drag to pan, wheel to zoom, double-click to reset;
 // touch: one finger orbits, two pinch and pan.
 //
-// Self-test (what tests/tools/test_report.cpp reads through `chromium --headless --dump-dom`):
-// once everything is built, each section draws every layer alone, then toggles each checkbox,
-// switches the right view, and zooms one canvas; after each draw it reads the canvas back
-// (readPixels) and records the triangles and points it drew, the non-background pixels and a hash
-// of the pixels. The record goes into <pre id="qloss-selftest"> as JSON; errors (window.onerror,
-// console.error, set up in the page's head) go into <pre id="qloss-errors">.
+// Self-test (what tests/tools/test_report.cpp reads through `chromium --headless --dump-dom`), when
+// the page is opened as report.html#selftest: once everything is built, each section draws every
+// layer alone, then toggles each checkbox, switches the right view, and zooms one canvas; after each
+// draw it reads the canvas back (readPixels) and records the triangles and points it drew, the
+// non-background pixels and a hash of the pixels. The record goes into <pre id="qloss-selftest"> as
+// JSON; errors (window.onerror, console.error, set up in the page's head) go into
+// <pre id="qloss-errors">.
 (function () {
   'use strict';
 
@@ -114,7 +115,8 @@
     var n = F.length / 3, pos = new Float32Array(9 * n), nor = new Float32Array(9 * n), col = new Float32Array(9 * n);
     for (var t = 0; t < n; ++t) {
       var a = 3 * F[3 * t], b = 3 * F[3 * t + 1], c = 3 * F[3 * t + 2];
-      var u = [P[b] - P[a], P[b + 1] - P[a + 1], P[b + 2] - P[a + 2]], v = [P[c] - P[a], P[c + 1] - P[a + 1], P[c + 2] - P[a + 2]];
+      var u = [P[b] - P[a], P[b + 1] - P[a + 1], P[b + 2] - P[a + 2]];
+      var v = [P[c] - P[a], P[c + 1] - P[a + 1], P[c + 2] - P[a + 2]];
       var normal = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]], colour = colourOf(t);
       for (var k = 0; k < 3; ++k) {
         var src = [a, b, c][k], dst = 9 * t + 3 * k;
@@ -207,7 +209,8 @@
     var rot = rotation(cam.yaw, cam.pitch), view = rot.slice();
     view[12] = -cam.tx; view[13] = -cam.ty; view[14] = -cam.dist;
     gl.uniformMatrix4fv(loc.u_mvp, false, multiply(perspective(0.52, c.width / c.height, 0.05, 50), view));
-    gl.uniformMatrix3fv(loc.u_rot, false, new Float32Array([rot[0], rot[1], rot[2], rot[4], rot[5], rot[6], rot[8], rot[9], rot[10]]));
+    var rot3 = [rot[0], rot[1], rot[2], rot[4], rot[5], rot[6], rot[8], rot[9], rot[10]];
+    gl.uniformMatrix3fv(loc.u_rot, false, new Float32Array(rot3));
     this.drawn = {triangles: 0, points: 0};
     for (var i = 0; i < LAYERS.length; ++i) {
       var key = LAYERS[i].key, layer = layers[key];
@@ -402,8 +405,11 @@
     var data = JSON.parse(document.getElementById('qloss-data').textContent);
     var parent = document.getElementById('viewers'), sections = [];
     data.shapes.forEach(function (view) { sections.push(new Section(view, data.grids, parent)); });
+    if (location.hash !== '#selftest') return;  // a person's visit draws once, without the checks
     var report = {shapes: sections.map(function (s) { return s.selfTest(); }), curve_points: {}};
-    ['train', 'test'].forEach(function (c) { report.curve_points[c] = document.querySelectorAll('svg circle.point.' + c).length; });
+    ['train', 'test'].forEach(function (c) {
+      report.curve_points[c] = document.querySelectorAll('svg circle.point.' + c).length;
+    });
     document.getElementById('qloss-selftest').textContent = JSON.stringify(report);
   }
 

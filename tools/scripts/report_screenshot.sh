@@ -18,7 +18,7 @@ profile=$(mktemp -d)
 trap 'rm -rf "$profile"' EXIT
 # --no-sandbox: Chromium's sandbox refuses to run as root. The page draws when it loads; the
 # virtual time budget lets it finish before the picture is taken.
-"$chromium" --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader --no-first-run \
+"$chromium" --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader --disable-dev-shm-usage --no-first-run \
   --user-data-dir="$profile" --hide-scrollbars --window-size="$width,$height" --virtual-time-budget=30000 \
   --screenshot="$out" "file://$page" 2>/dev/null
 [ -s "$out" ] || { echo "$0: chromium wrote no picture" >&2; exit 1; }
