@@ -45,7 +45,10 @@ static const char* kReportHelp =
     "                  eval.csv when it lists the split, else the shapes are evaluated here as qloss eval)\n"
     "  --compare RUNS  a run: further runs or model folders (comma-separated) whose reconstructions of the\n"
     "                  same shapes can be picked on either side of each viewer\n"
-    "  --sharp-angle DEG  the dihedral angle from which an input edge is sharp (default 30, as qloss eval)\n\n"
+    "  --sharp-angle DEG  the dihedral angle from which an input edge is sharp (default 30, as qloss eval)\n"
+    "  --threads T     threads for the reconstructions and an evaluation done here\n\n"
+    "The sharp edges are qloss eval's detector's (dihedral angle, boundary and non-manifold edges, sampled\n"
+    "every 0.5%% of the diagonal), not an ABC annotation; the page says so.\n\n"
     "Opened as FILE.html#selftest, the page checks itself: it draws each layer, toggle and view, reads\n"
     "its canvases back and writes what it drew into <pre id=\"qloss-selftest\"> (tests/tools/\n"
     "test_report.cpp opens it so in headless Chromium).\n";
