@@ -250,6 +250,9 @@ qloss_usage_test(report "r --shapes -1" "--shapes must be in [0, 8], got -1")
 qloss_usage_test(report "r --shapes 9" "--shapes must be in [0, 8], got 9")
 qloss_usage_test(report "r --sharp-angle 0" "--sharp-angle must be in [0.01, 180], got 0")
 qloss_usage_test(report "r --compare a,,b" "--compare: empty folder name in 'a,,b'")
+add_test(NAME "qloss report: a missing run folder fails (exit 1) and is named"
+         COMMAND sh -c "'$<TARGET_FILE:qloss>' report no_such_run 2>&1; test $? -eq 1")
+set_tests_properties("qloss report: a missing run folder fails (exit 1) and is named" PROPERTIES PASS_REGULAR_EXPRESSION "no_such_run")
 # Without chromium the browser cases report skipped (exit 77), never passed.
 add_test(NAME "tests: the report's browser test without chromium exits 77 (ctest: skipped)"
          COMMAND sh -c "PATH=/nonexistent QLOSS_CHROMIUM= '$<TARGET_FILE:test_report>' '-tc=report: a run*'; test $? -eq 77")
