@@ -13,13 +13,17 @@
 // MPI_SUM, whose order of additions is unspecified. By default that order is core/tree_sum.h's
 // pairwise tree over the ranks 0, 1, ..., R − 1. During a training step (ShardedSums below) the
 // ranks' values are partial sums over their shards of the global batch, each shard a node of the
-// batch's tree (core/tree_sum.h's tree_shards), and they are added in that tree's order
+// batch's tree (tree_shards, below), and they are added in that tree's order
 // (tree_sum_shards), a rank without shapes left out: the single process's bits at any R and any
 // batch. It is collective: every rank calls it at the same point of the same computation with the
 // same n, which holds because every rank runs the same model on shards of the same batch.
 #pragma once
+#include <algorithm>
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
+
+#include "core/tree_sum.h"
 
 namespace qloss {
 
@@ -103,5 +107,53 @@ class ShardedSums {
 struct BatchShard {
   int64_t first = 0, global = 0;
 };
+
+// ---- the shards: core/tree_sum.h's tree cut into nodes, one per rank.
+
+// The shards of a batch of `count` shapes over `parts` ranks (parts ≥ 1): nodes of the tree, in
+// order, covering [0, count). From the root, the largest node (the leftmost of equal ones) is
+// split in two until there are `parts` nodes or all hold one shape: the most even split into
+// nodes. Part r's shapes are [bounds[r], bounds[r + 1]); parts past `count` shapes get the empty
+// [count, count). E.g. 16 shapes over 4: 4, 4, 4, 4; 15 over 2: 8, 7; 16 over 3: 4, 4, 8; 3 over
+// 4: 1, 1, 1, 0.
+inline std::vector<int64_t> tree_shards(int64_t count, int parts) {
+  std::vector<int64_t> bounds = {0, count};  // the nodes [bounds[k], bounds[k + 1])
+  while (int64_t(bounds.size()) - 1 < parts) {
+    size_t widest = 0;
+    for (size_t k = 1; k + 1 < bounds.size(); ++k)
+      if (bounds[k + 1] - bounds[k] > bounds[widest + 1] - bounds[widest]) widest = k;
+    const int64_t lo = bounds[widest], hi = bounds[widest + 1];
+    if (hi - lo <= 1) break;
+    bounds.insert(bounds.begin() + int64_t(widest) + 1, lo + (hi - lo + 1) / 2);
+  }
+  bounds.resize(size_t(parts) + 1, count);
+  return bounds;
+}
+
+namespace detail {
+// The sum over the tree's node [lo, hi), from the parts' rows: the row it is left in.
+template <class T>
+int64_t sum_nodes(T* parts, const std::vector<int64_t>& bounds, int64_t lo, int64_t hi, int64_t width,
+                  int64_t stride) {
+  const size_t r = size_t(std::lower_bound(bounds.begin(), bounds.end(), lo) - bounds.begin());  // the shard from lo
+  if (r + 1 < bounds.size() && bounds[r] == lo && bounds[r + 1] == hi) return int64_t(r);
+  if (hi - lo <= 1) throw std::logic_error("tree_sum_shards: a shard is not a node of the tree");
+  const int64_t mid = lo + (hi - lo + 1) / 2;
+  const int64_t left = sum_nodes(parts, bounds, lo, mid, width, stride);
+  const T* right = parts + sum_nodes(parts, bounds, mid, hi, width, stride) * stride;
+  T* into = parts + left * stride;
+  for (int64_t i = 0; i < width; ++i) into[i] += right[i];
+  return left;
+}
+}  // namespace detail
+
+// parts[r * stride + i] for i < width: part r's tree sum over its shard [bounds[r], bounds[r + 1])
+// of tree_shards(count, R). On return parts[i] holds the tree sum over [0, count) — tree_sum's
+// bits over the shapes' partials — the R partials added in the tree's order; empty shards' rows
+// are not read. With bounds 0, 1, ..., R (count = R), tree_sum over the R rows.
+template <class T>
+void tree_sum_shards(T* parts, const std::vector<int64_t>& bounds, int64_t width, int64_t stride) {
+  if (bounds.back() > 0) detail::sum_nodes(parts, bounds, 0, bounds.back(), width, stride);
+}
 
 }  // namespace qloss

@@ -132,12 +132,6 @@ Tensor mul(const Tensor& a, const Tensor& b) {
                    [](float g, float, float y) { return g * y; }, [](float g, float x, float) { return g * x; });
 }
 
-Tensor div(const Tensor& a, const Tensor& b) {
-  return binary_op(Op::div, a, b, [](float x, float y) { return x / y; },
-                   [](float g, float, float y) { return g / y; },
-                   [](float g, float x, float y) { return -g * x / (y * y); });
-}
-
 // One pointwise op: y = f(x); dL/dx = g * dydx(x, y). The backward reads y from the output.
 template <class F, class D>
 static Tensor unary_op(Op op, const Tensor& x, F f, D dydx) {
@@ -157,10 +151,6 @@ static Tensor unary_op(Op op, const Tensor& x, F f, D dydx) {
   return y;
 }
 
-Tensor add_scalar(const Tensor& x, float s) {
-  return unary_op(Op::add_scalar, x, [s](float v) { return v + s; }, [](float, float) { return 1.0f; });
-}
-
 Tensor mul_scalar(const Tensor& x, float s) {
   return unary_op(Op::mul_scalar, x, [s](float v) { return v * s; }, [s](float, float) { return s; });
 }
@@ -178,18 +168,6 @@ Tensor leaky_relu(const Tensor& x, float slope) {
 
 Tensor tanh(const Tensor& x) {
   return unary_op(Op::tanh, x, [](float v) { return std::tanh(v); }, [](float, float y) { return 1.0f - y * y; });
-}
-
-Tensor exp(const Tensor& x) {
-  return unary_op(Op::exp, x, [](float v) { return std::exp(v); }, [](float, float y) { return y; });
-}
-
-Tensor log(const Tensor& x) {
-  return unary_op(Op::log, x, [](float v) { return std::log(v); }, [](float v, float) { return 1.0f / v; });
-}
-
-Tensor sqrt(const Tensor& x) {
-  return unary_op(Op::sqrt, x, [](float v) { return std::sqrt(v); }, [](float, float y) { return 0.5f / y; });
 }
 
 Tensor square(const Tensor& x) {

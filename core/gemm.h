@@ -4,16 +4,11 @@
 // stored row-major with a leading dimension (the distance between rows as stored; 0 = packed),
 // so a block of a larger matrix (some columns of a weight, say) is used in place. Batched: operand
 // b starts at X + b * stride_X (stride 0 shares it); with sum_batches C is one matrix receiving the
-// sum over b: each batch's product from zero, added in core/tree_sum.h's pairwise tree (so a shard
-// of batches sums as the whole batch's tree does there; core/batch_comm.h). C is cut into equal
-// tiles of at most 128 x 256 set by (M, N) alone, one thread per tile (a batch sum over few
-// tiles: one job per tile and batch). Each element of C is one chain of fused multiply-adds over
-// k in order, from 0 (or C's old value when accumulating), the same whatever its place in the
-// tile: a product over some rows or columns gives the same bits as those rows or columns of the
-// whole product, at any thread count.
-// Gemm::run computes it with the tier's kernel (core/kernels.h): gemm_plain, the chains as plain
-// loops (core/matmul.cpp), or gemm_fast, our tiled, packed, register-blocked kernel
-// (core/fast/gemm_kernel.cpp). The two give the same bits (tests/core/test_gemm.cpp).
+// sum over b: each batch's product from zero, added in core/tree_sum.h's pairwise tree. Each
+// element of C is one chain of fused multiply-adds over k in order, from 0 (or C's old value when
+// accumulating): a product over some rows or columns gives the same bits as those rows or columns
+// of the whole product, at any thread count. Gemm::run computes it with the tier's kernel
+// (core/kernels.h); the two give the same bits (tests/core/test_gemm.cpp).
 #pragma once
 #include <cstdint>
 

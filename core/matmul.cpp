@@ -3,12 +3,10 @@
 //
 //   C = A B          dA = dC Bᵀ          dB = Aᵀ dC
 //
-// A shared operand's gradient sums the batches in order (Gemm's sum_batches). Below it, the
-// product itself: gemm_plain, loops over the rows of C in which each element is one chain of fused
-// multiply-adds, c_ij ← fma(a_ik, b_kj, c_ij) for k = 0 .. K − 1 in order, from 0 or C's old value
-// (with sum_batches, each batch from zero, then core/tree_sum.h's tree); and Gemm::run, which hands
-// the product to the tier's kernel (core/kernels.h): gemm_plain, or the fast tier's gemm_fast
-// (core/fast/gemm_kernel.cpp), whose bits are gemm_plain's.
+// A shared operand's gradient sums the batches (Gemm's sum_batches). Below it, the product itself:
+// gemm_plain, loops over the rows of C in which each element is one chain of fused multiply-adds,
+// c_ij ← fma(a_ik, b_kj, c_ij) for k = 0 .. K − 1 in order; and Gemm::run, which hands the product
+// to the tier's kernel: gemm_plain, or the fast tier's gemm_fast (core/fast/gemm_kernel.cpp).
 #include <algorithm>
 #include <cmath>
 #include <vector>

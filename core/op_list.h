@@ -12,13 +12,11 @@
 #include <string_view>
 
 #define QLOSS_OPS(X)                                                                                    \
-  X(add, core) X(sub, core) X(mul, core) X(div, core) X(add_scalar, core) X(mul_scalar, core)           \
-  X(relu, core) X(leaky_relu, core) X(tanh, core) X(exp, core) X(log, core) X(sqrt, core)               \
-  X(square, core) X(abs, core) X(matmul, core) X(sum, core) X(mean, core) X(batch_mean, core)           \
-  X(max, core) X(reshape, core) X(permute, core) X(concat, core) X(slice, core) X(index_select, core)   \
-  X(gather, core)                                                                                       \
-  X(batch_norm, nn) X(batch_norm_fused, nn) X(linear, nn) X(conv1x1, nn) X(edge_conv, nn) X(conv_bn_lrelu_max, nn)              \
-  X(patch_input, nn) X(bn_relu_conv, nn) X(patch_front, nn)                                            \
+  X(add, core) X(sub, core) X(mul, core) X(mul_scalar, core) X(relu, core) X(leaky_relu, core)          \
+  X(tanh, core) X(square, core) X(abs, core) X(matmul, core) X(sum, core) X(batch_mean, core)           \
+  X(max, core) X(reshape, core) X(permute, core) X(concat, core) X(index_select, core) X(gather, core)  \
+  X(batch_norm, nn) X(batch_norm_fused, nn) X(linear, nn) X(conv1x1, nn) X(edge_conv, nn)               \
+  X(conv_bn_lrelu_max, nn) X(patch_input, nn) X(bn_relu_conv, nn) X(patch_front, nn)                   \
   X(quadric_error, losses) X(surface_error, losses) X(normal_error, losses)
 
 namespace qloss {
@@ -36,7 +34,7 @@ inline constexpr int kOpCount = 0 QLOSS_OPS(QLOSS_OP_ONE);
 #undef QLOSS_OP_ONE
 // A new op: add its X() row above, a row to core/README.md's derivatives table and a gradcheck
 // row to its layer's table, then raise this count.
-static_assert(kOpCount == 37, "the op list changed: update core/README.md's derivatives table and the gradcheck tables");
+static_assert(kOpCount == 30, "the op list changed: update core/README.md's derivatives table and the gradcheck tables");
 
 inline constexpr std::array<std::string_view, kOpCount> kOpNames = {
 #define QLOSS_OP_NAME(name, layer) #name,

@@ -16,15 +16,10 @@ namespace qloss {
 Tensor add(const Tensor& a, const Tensor& b);  // a + b, broadcast
 Tensor sub(const Tensor& a, const Tensor& b);  // a - b, broadcast
 Tensor mul(const Tensor& a, const Tensor& b);  // a * b, broadcast
-Tensor div(const Tensor& a, const Tensor& b);  // a / b, broadcast
-Tensor add_scalar(const Tensor& x, float s);   // x + s
 Tensor mul_scalar(const Tensor& x, float s);   // x * s
 Tensor relu(const Tensor& x);
 Tensor leaky_relu(const Tensor& x, float negative_slope);
 Tensor tanh(const Tensor& x);
-Tensor exp(const Tensor& x);
-Tensor log(const Tensor& x);
-Tensor sqrt(const Tensor& x);
 Tensor square(const Tensor& x);
 Tensor abs(const Tensor& x);  // abs'(0) = 0, as PyTorch
 
@@ -39,8 +34,6 @@ Tensor matmul(const Tensor& a, const Tensor& b);
 // ---- reduce.cpp (sums accumulate in double, in a fixed order)
 Tensor sum(const Tensor& x);                                 // all elements -> scalar
 Tensor sum(const Tensor& x, int axis, bool keepdim = false);
-Tensor mean(const Tensor& x);
-Tensor mean(const Tensor& x, int axis, bool keepdim = false);
 // Σ x / (B_all · per_shape) for x (B, ...) whose leading axis holds a batch's shapes: per shape,
 // then the shapes' tree (core/tree_sum.h). B_all is the whole batch's shape count: with batch_comm()
 // of R ranks (core/batch_comm.h) every rank's shapes, and the value is the whole batch's on every
@@ -57,7 +50,6 @@ Tensor reshape(const Tensor& x, std::vector<int64_t> dims);  // one dimension ma
 Tensor permute(const Tensor& x, const std::vector<int>& dims);
 Tensor transpose(const Tensor& x, int axis0, int axis1);
 Tensor concat(const std::vector<Tensor>& xs, int axis);
-Tensor slice(const Tensor& x, int axis, int64_t begin, int64_t end);  // [begin, end) along axis
 
 // ---- index_ops.cpp (backward is a deterministic scatter-add: no atomics, a fixed order)
 // out = x with axis restricted to the listed positions, in order: out.shape[axis] = index.size().

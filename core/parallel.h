@@ -9,8 +9,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <exception>
-#include <vector>
 
 #include "core/profile.h"
 
@@ -18,13 +16,11 @@ namespace qloss {
 
 inline int num_threads() { return omp_get_max_threads(); }
 inline void set_num_threads(int n) { omp_set_num_threads(n < 1 ? 1 : n); }
-// The threads a parallel_for called here would use: 1 inside another loop's chunk.
-inline int threads_here() { return omp_in_parallel() ? 1 : num_threads(); }
 
 // Calls body(begin, end) for the chunks [0, grain), [grain, 2 grain), ... of [0, n).
 // body must not throw (exceptions cannot leave an OpenMP region): validate before the loop.
-// Called inside another loop's chunk (a job that runs whole ops: a decoder patch, one group of
-// the reverse sweep), the loop runs on that chunk's thread alone.
+// Called inside another loop's chunk (the fast tier's parallel_jobs, core/fast/parallel_jobs.h),
+// the loop runs on that chunk's thread alone.
 template <class Body>
 void parallel_for(int64_t n, int64_t grain, Body&& body) {
   if (n <= 0) return;
@@ -38,23 +34,6 @@ void parallel_for(int64_t n, int64_t grain, Body&& body) {
     for (int64_t c = 0; c < chunks; ++c) body(c * grain, std::min(n, (c + 1) * grain));
     if (timer.on()) timer.busy(omp_get_thread_num(), ParallelTimer::now() - start);
   }
-}
-
-// Calls job(i) for i in [0, n), one job per chunk, for work bigger than a loop (a decoder patch,
-// a group of the reverse sweep) whose own loops then run on its thread alone. A job may throw:
-// the loop finishes, and the exception of the lowest job that threw is rethrown after it.
-template <class Job>
-void parallel_jobs(int64_t n, Job&& job) {
-  std::vector<std::exception_ptr> failed(size_t(std::max<int64_t>(n, 0)));
-  parallel_for(n, 1, [&](int64_t i0, int64_t i1) {
-    for (int64_t i = i0; i < i1; ++i) try {
-        job(i);
-      } catch (...) {
-        failed[size_t(i)] = std::current_exception();
-      }
-  });
-  for (const std::exception_ptr& e : failed)
-    if (e) std::rethrow_exception(e);
 }
 
 // Number of chunks parallel_for(n, grain, ...) uses: the size of a per-chunk partials array.

@@ -1,4 +1,4 @@
-// reduce.cpp: sum, mean and max over an axis or over everything, and a batch's mean over its shapes
+// reduce.cpp: sum over an axis or over everything, max over an axis, and a batch's mean over its shapes
 // (batch_mean), forward with backward.
 //
 // An axis splits x into (outer, A, inner): y[o, i] = reduce over a of x[o, a, i]. Sums accumulate in
@@ -16,7 +16,6 @@
 namespace qloss {
 
 static constexpr int64_t kReduceGrain = 1 << 14;
-static constexpr int64_t kInnerBlock = 256;
 
 struct AxisSplit {
   int64_t outer = 1, axis = 1, inner = 1;
@@ -37,34 +36,28 @@ static AxisSplit split_axis(const Shape& s, int axis, bool keepdim, const char* 
   return r;
 }
 
-// y[o, i] = (sum over a of x[o, a, i]) / divisor;  dx[o, a, i] += dy[o, i] / divisor.
-static Tensor sum_axis(Op op, const Tensor& x, int axis, bool keepdim, double divisor) {
-  const AxisSplit s = split_axis(x.shape(), axis, keepdim, op_name(op));
+// y[o, i] = sum over a of x[o, a, i];  dx[o, a, i] += dy[o, i].
+Tensor sum(const Tensor& x, int axis, bool keepdim) {
+  const AxisSplit s = split_axis(x.shape(), axis, keepdim, "sum");
   Tensor y = empty_like_shape(s.out);
   const float* px = x.data();
   float* py = y.data();
-  const int64_t blocks = (s.inner + kInnerBlock - 1) / kInnerBlock;
-  parallel_for(s.outer * blocks, 1, [&](int64_t begin, int64_t end) {
-    double acc[kInnerBlock];
-    for (int64_t job = begin; job < end; ++job) {
-      const int64_t o = job / blocks, i0 = (job % blocks) * kInnerBlock;
-      const int64_t ni = std::min(kInnerBlock, s.inner - i0);
-      std::fill(acc, acc + ni, 0.0);
-      for (int64_t a = 0; a < s.axis; ++a) {
-        const float* row = px + (o * s.axis + a) * s.inner + i0;
-        for (int64_t i = 0; i < ni; ++i) acc[i] += row[i];
-      }
-      for (int64_t i = 0; i < ni; ++i) py[o * s.inner + i0 + i] = float(acc[i] / divisor);
+  parallel_for(s.outer * s.inner, kReduceGrain / 16, [&](int64_t begin, int64_t end) {
+    for (int64_t j = begin; j < end; ++j) {
+      const int64_t o = j / s.inner, i = j % s.inner;
+      double acc = 0.0;
+      for (int64_t a = 0; a < s.axis; ++a) acc += px[(o * s.axis + a) * s.inner + i];
+      py[j] = float(acc);
     }
   });
-  record(y, op, {x}, [x, s, divisor](TensorImpl& out) {
+  record(y, Op::sum, {x}, [x, s](TensorImpl& out) {
     float* gx = grad_or_null(x);
     const float* g = out.grad.data();
     parallel_for(s.outer * s.axis, 16, [&](int64_t begin, int64_t end) {
       for (int64_t r = begin; r < end; ++r) {
         const float* grow = g + (r / s.axis) * s.inner;
         float* gxrow = gx + r * s.inner;
-        for (int64_t i = 0; i < s.inner; ++i) gxrow[i] += float(grow[i] / divisor);
+        for (int64_t i = 0; i < s.inner; ++i) gxrow[i] += grow[i];
       }
     });
   });
@@ -84,8 +77,8 @@ static Tensor record_total(Op op, const Tensor& x, double total, double divisor)
   return y;
 }
 
-// y = (sum of all x) / divisor, from chunk partials added in chunk order.
-static Tensor sum_all(Op op, const Tensor& x, double divisor) {
+// y = the sum of all x, from chunk partials added in chunk order.
+Tensor sum(const Tensor& x) {
   const int64_t n = x.numel();
   std::vector<double> partial(size_t(chunk_count(n, kReduceGrain)), 0.0);
   const float* px = x.data();
@@ -96,15 +89,7 @@ static Tensor sum_all(Op op, const Tensor& x, double divisor) {
   });
   double total = 0.0;
   for (double p : partial) total += p;
-  return record_total(op, x, total, divisor);
-}
-
-Tensor sum(const Tensor& x) { return sum_all(Op::sum, x, 1.0); }
-Tensor sum(const Tensor& x, int axis, bool keepdim) { return sum_axis(Op::sum, x, axis, keepdim, 1.0); }
-
-Tensor mean(const Tensor& x) {
-  QLOSS_CHECK(x.numel() > 0, "mean: the tensor of shape ", x.shape().str(), " is empty");
-  return sum_all(Op::mean, x, double(x.numel()));
+  return record_total(Op::sum, x, total, 1.0);
 }
 
 // Each shape's values in order in double, the shapes in core/tree_sum.h's tree; sharded, the ranks'
@@ -125,12 +110,6 @@ Tensor batch_mean(const Tensor& x, double per_shape) {
   double whole[2] = {shapes[0], double(B)};  // [Σ | shapes]
   if (batch_comm().size() > 1) batch_comm().sum(whole, 2);
   return record_total(Op::batch_mean, x, whole[0], whole[1] * per_shape);
-}
-
-Tensor mean(const Tensor& x, int axis, bool keepdim) {
-  const int64_t n = x.shape()[normalize_axis(axis, x.rank(), "mean")];
-  QLOSS_CHECK(n > 0, "mean: axis ", axis, " of shape ", x.shape().str(), " is empty");
-  return sum_axis(Op::mean, x, axis, keepdim, double(n));
 }
 
 // y[o, i] = max over a of x[o, a, i] (NaN wins, ties -> lowest a);  dx[o, argmax, i] += dy[o, i].

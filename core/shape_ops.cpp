@@ -1,7 +1,7 @@
-// shape_ops.cpp: reshape, permute/transpose, concat and slice — all copy (a tensor is always contiguous: no views).
+// shape_ops.cpp: reshape, permute/transpose and concat — all copy (a tensor is always contiguous: no views).
 //
-// concat and slice see tensors as (outer, A, inner) around their axis and move blocks of rows;
-// their backwards move the same blocks the other way.
+// concat sees tensors as (outer, A, inner) around its axis and moves blocks of rows; its backward
+// moves the same blocks the other way.
 #include <algorithm>
 
 #include "core/autograd.h"
@@ -154,24 +154,6 @@ Tensor concat(const std::vector<Tensor>& xs, int axis) {
         blocks[k].reversed().copy(out.grad.data(), gx, true);
       }
     }
-  });
-  return y;
-}
-
-Tensor slice(const Tensor& x, int axis, int64_t begin, int64_t end) {
-  const int a = normalize_axis(axis, x.rank(), "slice");
-  const int64_t n = x.shape()[a];
-  QLOSS_CHECK(0 <= begin && begin <= end && end <= n, "slice: range [", begin, ", ", end, ") is outside axis ", a,
-              " of shape ", x.shape().str());
-  Shape out = x.shape();
-  out[a] = end - begin;
-  int64_t outer, inner;
-  outer_inner(x.shape(), a, outer, inner);
-  Tensor y = empty_like_shape(out);
-  const AxisBlock fwd{outer, inner, end - begin, n, begin, end - begin, 0};
-  fwd.copy(x.data(), y.data(), false);
-  record(y, Op::slice, {x}, [x, fwd](TensorImpl& out) {
-    fwd.reversed().copy(out.grad.data(), grad_or_null(x), true);
   });
   return y;
 }

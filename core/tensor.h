@@ -1,9 +1,9 @@
 // tensor.h: the one data type of qloss's autodiff — a float32 array with a gradient and a graph node.
 //
-// A tensor is simple: a shape of rank <= 4 and a contiguous row-major float
-// buffer, plus `grad` (same size, allocated on first use) and the `node` of the op that made it.
-// `Tensor` is a cheap handle (a shared pointer): copying a Tensor shares the same storage, like a
-// Python reference. Ops never alias storage: reshape, transpose and slice copy.
+// A tensor is a shape of rank <= 4 and a contiguous row-major float buffer, plus `grad` (same size,
+// allocated on first use) and the `node` of the op that made it. `Tensor` is a cheap handle (a
+// shared pointer): copying a Tensor shares the same storage, like a Python reference. Ops never
+// alias storage: reshape and transpose copy.
 //
 // The tape is eager (micrograd's design): every op computes its output at once and, when grad
 // mode is on and an input requires grad, records a Node with its inputs and a backward closure.

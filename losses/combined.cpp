@@ -1,59 +1,15 @@
-// combined.cpp: parsing loss weights and summing the weighted terms.
+// combined.cpp: the weighted sum of the loss terms.
 #include "losses/combined.h"
-
-#include <cmath>
-#include <sstream>
 
 #include "core/error.h"
 #include "core/ops.h"
 #include "losses/chamfer.h"
-#include "losses/l1.h"
-#include "losses/normal.h"
+#include "losses/compare/l1.h"
+#include "losses/compare/normal.h"
 #include "losses/quadric.h"
-#include "losses/surface.h"
+#include "losses/compare/surface.h"
 
 namespace qloss {
-
-static const char* kTerms[] = {"chamfer", "quadric", "surface", "normal", "l1"};
-
-static double* term(LossWeights& w, const std::string& name) {
-  double* slots[] = {&w.chamfer, &w.quadric, &w.surface, &w.normal, &w.l1};
-  for (int i = 0; i < 5; ++i)
-    if (name == kTerms[i]) return slots[i];
-  return nullptr;
-}
-
-LossWeights parse_loss_weights(const std::string& spec) {
-  LossWeights w{0, 0, 0, 0, 0};
-  std::stringstream in(spec);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    const size_t eq = item.find('=');
-    QLOSS_CHECK(eq != std::string::npos, "--loss: '", item, "' is not name=weight (names: chamfer, quadric, surface, normal, l1)");
-    double* slot = term(w, item.substr(0, eq));
-    QLOSS_CHECK(slot, "--loss: unknown term '", item.substr(0, eq), "' (names: chamfer, quadric, surface, normal, l1)");
-    const std::string value = item.substr(eq + 1);
-    size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    QLOSS_CHECK(used == value.size() && !value.empty() && std::isfinite(v) && v >= 0.0, "--loss: weight '", value,
-                "' of ", item.substr(0, eq), " is not a number >= 0");
-    *slot = v;
-  }
-  QLOSS_CHECK(w.chamfer + w.quadric + w.surface + w.normal + w.l1 > 0.0, "--loss: every weight is 0 in '", spec, "'");
-  return w;
-}
-
-std::string format_loss_weights(const LossWeights& w) {
-  LossWeights copy = w;
-  std::ostringstream s;
-  for (int i = 0; i < 5; ++i) s << (i ? "," : "") << kTerms[i] << "=" << *term(copy, kTerms[i]);
-  return s.str();
-}
 
 LossValues combined_loss(const Tensor& Y, const LossTargets& targets, const LossWeights& w, Reduction reduction,
                          std::optional<Reduction> l1_reduction) {

@@ -1,11 +1,11 @@
-// combined.h: the weighted sum of the losses, as `--loss chamfer=1,quadric=1,surface=0,...`.
+// combined.h: the weighted sum of the losses (`--loss chamfer=1,quadric=1,...`: tools/train/train_config.h).
 //
 // Every term compares the reconstruction Y (B, M, 3) with the input mesh (LossTargets). The
 // quadric, surface, normal and L1 terms use, for each input vertex t, its matched reconstructed
 // point s_t = Y[x_to_y[t]], the Chamfer correspondence from input to output (as tools/scripts/baseline/
 // dg_atlasnet.py). Terms with weight 0 are not computed. All use one Reduction, except that the L1
 // term may have its own: the paper code's l1_loss averages over points (its default average=True,
-// losses/l1.h) where its other losses sum.
+// losses/compare/l1.h) where its other losses sum.
 #pragma once
 #include <optional>
 #include <string>
@@ -19,10 +19,6 @@ namespace qloss {
 struct LossWeights {
   double chamfer = 1.0, quadric = 0.0, surface = 0.0, normal = 0.0, l1 = 0.0;
 };
-
-// "chamfer=1,quadric=0.5" -> weights (terms not named are 0); throws on unknown names or bad numbers.
-LossWeights parse_loss_weights(const std::string& spec);
-std::string format_loss_weights(const LossWeights& w);  // the inverse, every term named
 
 struct LossValues {
   Tensor total;                                        // Σ weight · term (scalar, differentiable)

@@ -5,26 +5,16 @@
 //   points    (B, N, 3)   vertex positions (the network input, as augmented)
 //   quadrics  (B, N, 16)  Q_t, row-major 4x4 (geometry/quadrics.h), for the quadric loss
 //   normals   (B, N, 3)   unit vertex normals, for the normal loss
-//   meshes    B topologies: faces and per-vertex incidence, for the surface and normal losses
+//   meshes    B topologies (compare/mesh_topology.h), for the surface and normal losses
 // A loss that is not used may leave its inputs empty (undefined tensors, no meshes).
 #pragma once
 #include <cstdint>
 #include <vector>
 
 #include "core/tensor.h"
-#include "geometry/mesh.h"
+#include "losses/compare/mesh_topology.h"
 
 namespace qloss {
-
-struct MeshTopology {
-  std::vector<int32_t> faces;                 // #F * 3 vertex indices
-  std::vector<int32_t> face_start, face_ids;  // faces incident to t: face_ids[face_start[t] .. face_start[t + 1])
-  std::vector<int32_t> ring_start, ring;      // 1-ring neighbours of t: ring[ring_start[t] .. ring_start[t + 1])
-  int64_t vertex_count() const { return int64_t(face_start.size()) - 1; }
-};
-
-// The topology of a mesh with `vertex_count` vertices and faces F (#F by 3); lists sorted.
-MeshTopology mesh_topology(const MatrixX3i& F, int64_t vertex_count);
 
 struct LossTargets {
   Tensor points, quadrics, normals;
@@ -40,9 +30,6 @@ enum class Reduction {
 // core's batch_mean: each shape's errors summed, the shapes added in core/tree_sum.h's tree; with
 // qloss-mpi the whole batch's value on every rank (a shard's errors are its part of the batch).
 Tensor reduce_points(const Tensor& errors, Reduction r);
-
-// Throws unless there are B topologies, each over N vertices with valid indices; `what` names the loss.
-void check_topology(const std::vector<MeshTopology>& meshes, int64_t B, int64_t N, const char* what);
 
 // Throws unless t is (B, N, C) with the given B (or any B when B < 0), N and C; `what` names it.
 void check_point_tensor(const Tensor& t, int64_t B, int64_t N, int64_t C, const char* what);

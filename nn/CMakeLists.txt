@@ -12,7 +12,6 @@ add_library(qloss_nn STATIC
   dgcnn.cpp
   atlasnet.cpp
   autoencoder.cpp
-  update_bn.cpp
   fast/batch_norm_fused.cpp
   fast/layers_fused.cpp
   fast/knn_fast.cpp

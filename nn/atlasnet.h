@@ -4,10 +4,8 @@
 // Patch p maps uv ∈ [0,1]² and the latent z to a point: an MLP of 1x1 Conv1d layers on
 // [uv, z] (c = latent + 2 channels): c -> c -> c/2 -> c/4 -> 3, BN + ReLU on the hidden layers,
 // tanh out (the paper code's PointGenCon). M points per patch: uv uniform random while training,
-// a regular grid at inference. Names: decoder.<p>.conv1..conv4, bn1..bn3.
-// A patch reads relu(bn1(conv1(x))), relu(bn2(conv2(x))), relu(bn3(conv3(x))), tanh(conv4(x)) on
-// x = [uv; z], as PyTorch's; the fast tier runs the same chain as three fused ops and the patches
-// one per thread (nn/fast/patch_fused.h).
+// a regular grid at inference. Names: decoder.<p>.conv1..conv4, bn1..bn3. The fast tier runs the
+// same chain as three fused ops and the patches one per thread (nn/fast/patch_fused.h).
 #pragma once
 #include <memory>
 #include <vector>

@@ -47,9 +47,8 @@ AutoEncoder::AutoEncoder(const ModelConfig& c)
   register_module("decoder", decoder);
 }
 
-// The stage timers of `qloss bench` (core/profile.h) wrap the two halves here; stages are flat, so
-// "encoder convs" gets what the knn and edge_conv ops' own "knn" and "edge features" stages
-// leave (the head, Linear, BN, ReLU).
+// `qloss bench`'s stages (core/profile.h): "encoder convs" gets what the "knn" and "edge features"
+// stages inside the encoder leave.
 Tensor AutoEncoder::forward(const Tensor& x, Rng* uv_rng, const BatchShard& shard) {
   Tensor z;
   {

@@ -1,15 +1,10 @@
 // batchnorm.h: BatchNorm1d and BatchNorm2d (Ioffe & Szegedy 2015) with PyTorch's semantics.
 //
 // x is (B, C), (B, C, L) or (B, C, H, W); statistics are per channel c over the n = B * L (or
-// B * H * W) values of that channel.
-//   training: mean, var = batch mean and biased variance; y = γ (x − mean) / sqrt(var + eps) + β;
-//             running_mean ← (1 − m) running_mean + m mean,
-//             running_var  ← (1 − m) running_var + m var · n / (n − 1)   (unbiased), m = momentum
-//   eval:     the running statistics take the place of mean and var.
-//   backward: dβ = Σ g, dγ = Σ g x̂, dx = γ rstd (g − (Σ g + x̂ Σ g x̂)/n) (training), γ rstd g (eval)
-// One op (batch_norm) rather than a composition of ~10 elementwise ops: μ, σ², x̂ and the rule
-// for ∂x are then in one readable place (batchnorm.cpp). The fast tier's batch_norm_fused
-// (nn/fast/batch_norm_fused.h) computes the same with per-shape sums that shard over MPI ranks.
+// B * H * W) values of that channel. One op (batch_norm) rather than a composition of ~10
+// elementwise ops: μ, σ², x̂ and the rule for ∂x are then in one readable place, with their formulas
+// (batchnorm.cpp). The fast tier's batch_norm_fused (nn/fast/batch_norm_fused.h) computes the same
+// with per-shape sums that shard over MPI ranks.
 #pragma once
 #include "nn/module.h"
 

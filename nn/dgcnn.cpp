@@ -1,4 +1,4 @@
-// dgcnn.cpp: the encoder — four fused EdgeConv layers on dynamic k-NN graphs and the fused head.
+// dgcnn.cpp: the encoder — four EdgeConv layers on dynamic k-NN graphs, then the head.
 #include "nn/dgcnn.h"
 
 #include "core/error.h"

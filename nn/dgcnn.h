@@ -1,13 +1,10 @@
 // dgcnn.h: the DGCNN encoder without the spatial transformer (Wang et al., "Dynamic Graph CNN for
 // Learning on Point Clouds", TOG 2019), as in the quadric-loss paper's model.
 //
-// x (B, N, 3) -> four EdgeConv layers, each on a k-NN graph recomputed in its input's feature space,
-// features channels last, f (B, N, D):
-//   e_ij = [f_i, f_j − f_i] (2D channels) for the k neighbours j of i      (never formed)
-//   h_i  = max over j of LeakyReLU_0.2(BN2d(W e_ij))                        (B, N, C), W = 1x1 conv, no bias
-// with C = 64, 64, 64, 128 (paper); then concat (B, N, 320) -> 1x1 conv to 1024 + BN +
-// LeakyReLU_0.2, max over points -> (B, 1024). Names as the paper code: conv1..conv5, bn1..bn5.
-// Each EdgeConv layer and the head is a block whose forward is one fused op (nn/edge_conv.h).
+// x (B, N, 3) -> four EdgeConv layers (nn/edge_conv.h), each on a k-NN graph recomputed in its
+// input's feature space, features channels last, of widths C = 64, 64, 64, 128 (paper); then concat
+// (B, N, 320) -> the head: 1x1 conv to 1024 + BN + LeakyReLU_0.2, max over points -> (B, 1024).
+// Names as the paper code: conv1..conv5, bn1..bn5.
 #pragma once
 #include <array>
 #include <memory>

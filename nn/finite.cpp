@@ -1,25 +1,15 @@
 // finite.cpp: scans for NaN and Inf (see finite.h).
 #include "nn/finite.h"
 
-#include <algorithm>
 #include <unordered_set>
 
 #include "core/error.h"
 
 namespace qloss {
 
-// Blocks of 1024 are screened without branches (non_finite_bit), so the scan runs at memory speed;
-// a flagged block is then searched.
 int64_t first_non_finite(const float* data, int64_t n) {
-  constexpr int64_t kBlock = 1024;
-  for (int64_t b = 0; b < n; b += kBlock) {
-    const int64_t e = std::min(n, b + kBlock);
-    uint32_t bad = 0;
-    for (int64_t i = b; i < e; ++i) bad |= non_finite_bit(data[i]);
-    if (!bad) continue;
-    for (int64_t i = b; i < e; ++i)
-      if (non_finite_bit(data[i])) return i;
-  }
+  for (int64_t i = 0; i < n; ++i)
+    if (non_finite_bit(data[i])) return i;
   return -1;
 }
 

@@ -11,8 +11,8 @@
 
 namespace qloss {
 
-// 1 when v is NaN or ±Inf — its exponent bits are all ones — else 0; branch-free, so loops that
-// OR it over a block vectorise (first_non_finite, Adam's update). The one NaN test of qloss.
+// 1 when v is NaN or ±Inf — its exponent bits are all ones — else 0; branch-free, so a loop that
+// ORs it over a block vectorises (Adam's update). The one NaN test of qloss.
 inline uint32_t non_finite_bit(float v) {
   uint32_t bits;
   std::memcpy(&bits, &v, sizeof bits);

@@ -51,20 +51,10 @@ Indices knn_plain(const Tensor& feat, int64_t k) {
   return out;
 }
 
-static KnnTape* g_tape = nullptr;
-
-KnnTape::KnnTape() : previous_(g_tape) { g_tape = this; }
-KnnTape::~KnnTape() { g_tape = previous_; }
-
 Indices knn(const Tensor& feat, int64_t k) {
   StageTimer timer("knn");  // `qloss bench`'s stage (core/profile.h)
-  if (g_tape && g_tape->replay_) {
-    QLOSS_CHECK(g_tape->next_ < g_tape->graphs.size(), "knn: the tape holds ", g_tape->graphs.size(), " graphs");
-    return g_tape->graphs[g_tape->next_++];
-  }
-  Indices graph = plain_kernels() ? knn_plain(feat, k) : knn_fast(feat, k);
-  if (g_tape) g_tape->graphs.push_back(graph);
-  return graph;
+  if (KnnTape* tape = KnnTape::active()) return tape->graph(feat, k);  // testing (nn/fast/knn_fast.h)
+  return plain_kernels() ? knn_plain(feat, k) : knn_fast(feat, k);
 }
 
 }  // namespace qloss

@@ -94,9 +94,8 @@ void Args::finish() const {
 
 Kernels kernels_flag(Args& a) {
   const std::string text = a.text("kernels", "fast");
-  Kernels k = Kernels::fast;
-  if (!parse_kernels(text, k)) throw UsageError("--kernels must be plain or fast, got '" + text + "'");
-  return k;
+  if (text != "plain" && text != "fast") throw UsageError("--kernels must be plain or fast, got '" + text + "'");
+  return text == "plain" ? Kernels::plain : Kernels::fast;
 }
 
 }  // namespace qloss

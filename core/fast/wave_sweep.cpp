@@ -15,6 +15,7 @@
 #include <unordered_set>
 
 #include "core/error.h"
+#include "core/fast/parallel_jobs.h"
 #include "core/parallel.h"
 #include "core/profile.h"
 

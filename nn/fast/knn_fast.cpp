@@ -22,6 +22,7 @@
 #include "core/buffer.h"
 #include "core/error.h"
 #include "core/gemm.h"
+#include "core/kernels.h"
 #include "core/parallel.h"
 #include "core/profile.h"
 
@@ -265,6 +266,21 @@ Indices knn_fast(const Tensor& feat, int64_t k, KnnSelect select) {
     }
   });
   return out;
+}
+
+static KnnTape* g_tape = nullptr;
+
+KnnTape::KnnTape() : previous_(g_tape) { g_tape = this; }
+KnnTape::~KnnTape() { g_tape = previous_; }
+KnnTape* KnnTape::active() { return g_tape; }
+
+Indices KnnTape::graph(const Tensor& feat, int64_t k) {
+  if (replay_) {
+    QLOSS_CHECK(next_ < graphs.size(), "knn: the tape holds ", graphs.size(), " graphs");
+    return graphs[next_++];
+  }
+  graphs.push_back(plain_kernels() ? knn_plain(feat, k) : knn_fast(feat, k));
+  return graphs.back();
 }
 
 }  // namespace qloss

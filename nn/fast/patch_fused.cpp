@@ -18,6 +18,7 @@
 #include "core/batch_comm.h"
 #include "core/buffer.h"
 #include "core/error.h"
+#include "core/fast/parallel_jobs.h"
 #include "core/fast/wave_sweep.h"
 #include "core/gemm.h"
 #include "core/ops.h"

@@ -26,7 +26,7 @@ using OpFn = std::function<Tensor(const std::vector<Tensor>&)>;
 // How to draw an input's values so the check is away from kinks, ties and poles.
 enum class Domain {
   Any,        // uniform in [-1, 1]
-  Positive,   // uniform in [0.5, 2] (log, sqrt, divisors)
+  Positive,   // uniform in [0.5, 2]
   AwayZero,   // |x| in [0.1, 1] with a random sign (relu, leaky_relu)
   Distinct,   // a shuffled grid with gaps of 0.05: no two values within 2 eps (max)
 };

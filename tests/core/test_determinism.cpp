@@ -11,7 +11,9 @@
 #include <string>
 
 #include "core/autograd.h"
+#include "core/batch_comm.h"
 #include "core/ops.h"
+#include "core/fast/parallel_jobs.h"
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "core/tree_sum.h"
@@ -38,7 +40,7 @@ static RunResult run_graph(int threads) {
   std::vector<int64_t> idx;
   for (int64_t i = 0; i < 2000; ++i) idx.push_back(int64_t(rng.below(700)));
   Tensor g = index_select(s, 1, idx);                          // repeated rows: scatter-add backward
-  Tensor y = add(mean(tanh(g)), sum(square(b)));
+  Tensor y = add(mul_scalar(sum(tanh(g)), 1.0f / float(g.numel())), sum(square(b)));
   y.backward();
   return {y.values(), a.grad(), b.grad()};
 }

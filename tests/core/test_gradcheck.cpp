@@ -18,7 +18,7 @@ struct GradRow {
 
 static const std::vector<GradRow>& rows() {
   using V = const std::vector<Tensor>&;
-  const Domain A = Domain::Any, P = Domain::Positive, Z = Domain::AwayZero, D = Domain::Distinct;
+  const Domain A = Domain::Any, Z = Domain::AwayZero, D = Domain::Distinct;
   static const std::vector<GradRow> table = {
       {Op::add, "add", {{2, 3}, {2, 3}}, {A, A}, [](V x) { return add(x[0], x[1]); }},
       {Op::add, "add_broadcast", {{2, 3, 4}, {3, 1}}, {A, A}, [](V x) { return add(x[0], x[1]); }},
@@ -26,16 +26,10 @@ static const std::vector<GradRow>& rows() {
       {Op::sub, "sub_broadcast", {{4}, {2, 3, 4}}, {A, A}, [](V x) { return sub(x[0], x[1]); }},
       {Op::mul, "mul", {{3, 5}, {3, 5}}, {A, A}, [](V x) { return mul(x[0], x[1]); }},
       {Op::mul, "mul_broadcast", {{2, 1, 4}, {3, 1}}, {A, A}, [](V x) { return mul(x[0], x[1]); }},
-      {Op::div, "div", {{3, 4}, {3, 4}}, {A, P}, [](V x) { return div(x[0], x[1]); }},
-      {Op::div, "div_broadcast", {{2, 3, 4}, {1, 3, 1}}, {A, P}, [](V x) { return div(x[0], x[1]); }},
-      {Op::add_scalar, "add_scalar", {{2, 5}}, {A}, [](V x) { return add_scalar(x[0], 0.7f); }},
       {Op::mul_scalar, "mul_scalar", {{2, 5}}, {A}, [](V x) { return mul_scalar(x[0], -1.3f); }},
       {Op::relu, "relu", {{4, 5}}, {Z}, [](V x) { return relu(x[0]); }},
       {Op::leaky_relu, "leaky_relu", {{4, 5}}, {Z}, [](V x) { return leaky_relu(x[0], 0.2f); }},
       {Op::tanh, "tanh", {{4, 5}}, {A}, [](V x) { return tanh(x[0]); }},
-      {Op::exp, "exp", {{4, 5}}, {A}, [](V x) { return exp(x[0]); }},
-      {Op::log, "log", {{4, 5}}, {P}, [](V x) { return log(x[0]); }},
-      {Op::sqrt, "sqrt", {{4, 5}}, {P}, [](V x) { return sqrt(x[0]); }},
       {Op::square, "square", {{4, 5}}, {A}, [](V x) { return square(x[0]); }},
       {Op::abs, "abs", {{4, 5}}, {Z}, [](V x) { return abs(x[0]); }},
       {Op::matmul, "matmul", {{3, 4}, {4, 5}}, {A, A}, [](V x) { return matmul(x[0], x[1]); }},
@@ -45,8 +39,6 @@ static const std::vector<GradRow>& rows() {
       {Op::sum, "sum", {{3, 4, 2}}, {A}, [](V x) { return sum(x[0]); }},
       {Op::sum, "sum_axis", {{3, 4, 2}}, {A}, [](V x) { return sum(x[0], 1); }},
       {Op::sum, "sum_axis_keepdim", {{3, 4, 2}}, {A}, [](V x) { return sum(x[0], -1, true); }},
-      {Op::mean, "mean", {{3, 4, 2}}, {A}, [](V x) { return mean(x[0]); }},
-      {Op::mean, "mean_axis", {{3, 4, 2}}, {A}, [](V x) { return mean(x[0], 0); }},
       {Op::batch_mean, "batch_mean", {{3, 4, 2}}, {A}, [](V x) { return batch_mean(x[0], 1.0); }},
       {Op::batch_mean, "batch_mean_per_point", {{5, 7}}, {A}, [](V x) { return batch_mean(x[0], 7.0); }},
       {Op::max, "max_axis", {{3, 5, 4}}, {D}, [](V x) { return max(x[0], 1).values; }, 1e-2f},
@@ -55,7 +47,6 @@ static const std::vector<GradRow>& rows() {
       {Op::permute, "permute", {{2, 3, 4, 2}}, {A}, [](V x) { return permute(x[0], {2, 0, 3, 1}); }},
       {Op::permute, "transpose", {{2, 3, 4}}, {A}, [](V x) { return transpose(x[0], 1, 2); }},
       {Op::concat, "concat", {{2, 1, 3}, {2, 4, 3}, {2, 2, 3}}, {A, A, A}, [](V x) { return concat({x[0], x[1], x[2]}, 1); }},
-      {Op::slice, "slice", {{3, 6, 2}}, {A}, [](V x) { return slice(x[0], 1, 2, 5); }},
       {Op::index_select, "index_select", {{5, 3}}, {A}, [](V x) { return index_select(x[0], 0, {4, 0, 4, 2, 4}); }},
       {Op::index_select, "index_select_middle", {{2, 4, 3}}, {A}, [](V x) { return index_select(x[0], 1, {3, 3, 1}); }},
       {Op::gather, "gather", {{2, 4, 3}}, {A},
@@ -108,7 +99,7 @@ TEST_CASE("gradcheck: a row must record the op it names") {
   Rng rng(6, 6);
   const Tensor x = random_input({2, 3}, Domain::Any, rng);
   CHECK(graph_has_op(tanh(square(x)), Op::square));
-  CHECK_FALSE(graph_has_op(tanh(square(x)), Op::exp));
+  CHECK_FALSE(graph_has_op(tanh(square(x)), Op::abs));
   CHECK_FALSE(graph_has_op(Tensor::zeros({2}), Op::square));
 }
 

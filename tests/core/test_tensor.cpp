@@ -31,7 +31,6 @@ TEST_CASE("tensor: shapes, values and broadcasting") {
   CHECK(mul(a, col).values() == std::vector<float>{100, 200, 300, 800, 1000, 1200});
   CHECK(sum(a, 0).values() == std::vector<float>{5, 7, 9});
   CHECK(transpose(a, 0, 1).values() == std::vector<float>{1, 4, 2, 5, 3, 6});
-  CHECK(slice(a, 1, 1, 3).values() == std::vector<float>{2, 3, 5, 6});
   CHECK(Shape{2, 3}.str() == "[2, 3]");
   CHECK(Shape{}.str() == "[]");
 }
@@ -124,7 +123,7 @@ static GroupedRun grouped_run(int threads, bool shared_weight, bool chained) {
     NodeGroup group(g);
     if (shared_weight) xg = mul(xg, w);  // the group's first op: its backward runs last
     Tensor h = tanh(mul(xg, weights.back()));
-    outs.push_back(mul(h, add_scalar(h, 0.5f)));
+    outs.push_back(mul(h, mul_scalar(h, 0.5f)));
   }
   Tensor loss = sum(concat(outs, 0));
   GroupedRun r;
@@ -178,7 +177,7 @@ TEST_CASE("tensor: no-grad scope and detach record nothing") {
 TEST_CASE("tensor: a long chain does not overflow the stack") {
   Tensor x = Tensor::from({1}, {1}, true);
   Tensor y = x;
-  for (int i = 0; i < 100000; ++i) y = add_scalar(y, 1e-6f);
+  for (int i = 0; i < 100000; ++i) y = mul_scalar(y, 1.0f);
   sum(y).backward();
   CHECK(x.grad()[0] == 1.0f);
 }

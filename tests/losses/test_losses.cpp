@@ -12,10 +12,10 @@
 #include "geometry/quadrics.h"
 #include "losses/chamfer.h"
 #include "losses/combined.h"
-#include "losses/l1.h"
-#include "losses/normal.h"
+#include "losses/compare/l1.h"
+#include "losses/compare/normal.h"
 #include "losses/quadric.h"
-#include "losses/surface.h"
+#include "losses/compare/surface.h"
 #include "tests/core/gradcheck.h"
 
 namespace qloss::test {
@@ -114,7 +114,7 @@ struct LossRow {
 
 static std::vector<LossRow> loss_rows(const LossTargets& T) {
   using V = const std::vector<Tensor>&;
-  const LossWeights w = parse_loss_weights("chamfer=1,quadric=0.5,surface=0.3,normal=0.2,l1=0.1");
+  const LossWeights w = LossWeights{.chamfer = 1, .quadric = 0.5, .surface = 0.3, .normal = 0.2, .l1 = 0.1};
   return {
       {"chamfer", std::nullopt, [&T](V in) { return chamfer(T.points, in[0], Reduction::PaperSum).loss; }, 1, 1e-3f},
       {"chamfer_mean", std::nullopt, [](V in) { return chamfer(in[0], random_points(2, 9, 4), Reduction::Mean).loss; }, 2,
@@ -192,10 +192,6 @@ TEST_CASE("losses: bad input gives clear errors") {
   CHECK_THROWS_WITH(quadric_error(oct.targets.points, Tensor::zeros({1, 6, 9})),
                     doctest::Contains("Q has shape [1, 6, 9], expected [1, 6, 16]"));
   CHECK_THROWS_WITH(surface_error(oct.targets.points, oct.targets.points, {}), doctest::Contains("0 meshes for a batch of 1"));
-  CHECK_THROWS_WITH(parse_loss_weights("chamfer=1,quadratic=2"), doctest::Contains("unknown term 'quadratic'"));
-  CHECK_THROWS_WITH(parse_loss_weights("chamfer=-1"), doctest::Contains("not a number >= 0"));
-  CHECK_THROWS_WITH(parse_loss_weights("chamfer=0"), doctest::Contains("every weight is 0"));
-  CHECK(format_loss_weights(parse_loss_weights("quadric=2,chamfer=1")) == "chamfer=1,quadric=2,surface=0,normal=0,l1=0");
 }
 
 // The conventions the paper's code (nitinagarwal/QuadricLoss) is compared on in losses/README.md.
@@ -240,7 +236,7 @@ TEST_CASE("l1: summed over coordinates, PaperSum sums the points, Mean (--l1-red
   const Tensor Y = Tensor::from({2, 2, 3}, {0.1f, 0.2f, 0, 1, 0, -0.3f, 0, 0, 0.5f, 0.1f, 2.1f, 0.1f});
   CHECK(l1_loss(Y, t.points, Reduction::PaperSum).item() == doctest::Approx((0.6 + 0.8) / 2).epsilon(1e-6));
   CHECK(l1_loss(Y, t.points, Reduction::Mean).item() == doctest::Approx((0.3 + 0.4) / 2).epsilon(1e-6));
-  const LossWeights w = parse_loss_weights("chamfer=1,l1=1");
+  const LossWeights w = LossWeights{.chamfer = 1, .l1 = 1};
   const LossValues same = combined_loss(Y, t, w, Reduction::PaperSum);
   const LossValues own = combined_loss(Y, t, w, Reduction::PaperSum, Reduction::Mean);
   REQUIRE(same.terms.size() == 2);

@@ -8,10 +8,10 @@
 #include "geometry/normals.h"
 #include "geometry/quadrics.h"
 #include "losses/chamfer.h"
-#include "losses/l1.h"
-#include "losses/normal.h"
+#include "losses/compare/l1.h"
+#include "losses/compare/normal.h"
 #include "losses/quadric.h"
-#include "losses/surface.h"
+#include "losses/compare/surface.h"
 #include "tests/fixture.h"
 
 namespace qloss::test {

@@ -18,6 +18,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/batch_comm.h"
 #include "core/rng.h"
 #include "core/tree_sum.h"
 #include "tools/mpi/mpi_comm.h"

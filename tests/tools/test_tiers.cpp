@@ -22,7 +22,7 @@
 //
 // k-NN ties: after the first EdgeConv layer the two tiers' features differ by rounding, so a
 // point whose k-th and (k+1)-th neighbours are nearly equidistant could take either. The tests
-// avoid that by giving the plain tier the fast tier's graphs (nn/knn.h, KnnTape: recorded in the
+// avoid that by giving the plain tier the fast tier's graphs (nn/fast/knn_fast.h, KnnTape: recorded in the
 // fast run, replayed in the others); tests/nn/test_model.cpp checks the plain k-NN itself against
 // the fast one.
 #include <doctest/doctest.h>
@@ -37,8 +37,9 @@
 
 #include "core/autograd.h"
 #include "core/kernels.h"
-#include "nn/layers.h"
+#include "nn/fast/knn_fast.h"
 #include "nn/knn.h"
+#include "nn/layers.h"
 #include "tools/bench_step.h"
 #include "tools/train/train_step.h"
 

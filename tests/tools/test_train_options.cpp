@@ -1,5 +1,5 @@
 // test_train_options.cpp: the encoder's point subset (--encoder-points) and BatchNorm statistics
-// recomputed for the current weights (--bn-stats recompute, nn/update_bn.h); the epochs chosen to
+// recomputed for the current weights (--bn-stats recompute, tools/train/update_bn.h); the epochs chosen to
 // fit a time budget (--time-budget, --lr-step P%).
 #include <doctest/doctest.h>
 
@@ -10,7 +10,7 @@
 #include "core/ops.h"
 #include "nn/batchnorm.h"
 #include "nn/checkpoint.h"
-#include "nn/update_bn.h"
+#include "tools/train/update_bn.h"
 #include "tests/tools/tiny_dataset.h"
 #include "tools/render/metrics_csv.h"
 #include "tools/train/trainer.h"
@@ -177,6 +177,19 @@ TEST_CASE("train --time-budget: a budget shorter than an epoch trains one epoch"
   train_fresh(c);
   CHECK(load_config(c.out + "/config.json").epochs == 1);
   CHECK(columns(c.out, "train_loss")[0].size() == 1);
+}
+
+TEST_CASE("--loss: weights parse by name, bad specs are refused, and format is the inverse") {
+  const LossWeights w = parse_loss_weights("chamfer=1,quadric=0.5,l1=2");
+  CHECK(w.chamfer == 1.0);
+  CHECK(w.quadric == 0.5);
+  CHECK(w.surface == 0.0);
+  CHECK(w.l1 == 2.0);
+  CHECK_THROWS_WITH(parse_loss_weights("chamfer=1,quadratic=2"), doctest::Contains("unknown term 'quadratic'"));
+  CHECK_THROWS_WITH(parse_loss_weights("chamfer=-1"), doctest::Contains("not a number >= 0"));
+  CHECK_THROWS_WITH(parse_loss_weights("chamfer"), doctest::Contains("is not name=weight"));
+  CHECK_THROWS_WITH(parse_loss_weights("chamfer=0"), doctest::Contains("every weight is 0"));
+  CHECK(format_loss_weights(parse_loss_weights("quadric=2,chamfer=1")) == "chamfer=1,quadric=2,surface=0,normal=0,l1=0");
 }
 
 }  // namespace qloss::test

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <climits>
 
+#include "core/batch_comm.h"
 #include "core/error.h"
 #include "core/tree_sum.h"
 

@@ -7,6 +7,9 @@ add_library(qloss_train STATIC
   batch.cpp
   train_config.cpp
   train_step.cpp
+  stop_signals.cpp
+  inject_nan.cpp
+  update_bn.cpp
   overlap.cpp
   run_records.cpp
   train_data.cpp

@@ -28,15 +28,15 @@ namespace {
 // the sweep and how many gradients wait at once (up to a few buckets of 4 MB).
 class CompletedSlots {
  public:
-  CompletedSlots(AutoEncoder& model, Adam& opt, const std::string& where, InjectNan fault, bool sharded)
-      : model_(model), opt_(opt), where_(where), fault_(fault), sharded_(sharded),
+  CompletedSlots(AutoEncoder& model, Adam& opt, const std::string& where, bool sharded)
+      : model_(model), opt_(opt), where_(where), sharded_(sharded),
         done_before_(sharded ? batch_comm().sums_done() : 0) {}
   ~CompletedSlots() {  // a check threw mid-sweep: no sum may still write into a bucket
     if (!in_flight_.empty()) batch_comm().wait_sums();
   }
 
   void add(size_t slot) {
-    if (!sharded_) return update_slot(model_, opt_, slot, where_, fault_);
+    if (!sharded_) return update_slot(model_, opt_, slot, where_);
     update_done();
     const int64_t n = opt_.slots()[slot].param.numel();
     if (values_ > 0 && values_ + n > bucket_values()) start_bucket();
@@ -102,7 +102,7 @@ class CompletedSlots {
         std::copy(b.packed.begin() + at, b.packed.begin() + at + p.numel(), p.grad_data());
         at += p.numel();
       }
-      for (size_t slot : b.slots) update_slot(model_, opt_, slot, where_, fault_);
+      for (size_t slot : b.slots) update_slot(model_, opt_, slot, where_);
       in_flight_.pop_front();
     }
   }
@@ -110,7 +110,6 @@ class CompletedSlots {
   AutoEncoder& model_;
   Adam& opt_;
   const std::string& where_;
-  InjectNan fault_;
   bool sharded_;
   int64_t done_before_, updated_ = 0, values_ = 0;
   std::vector<size_t> bucket_;
@@ -122,13 +121,12 @@ class CompletedSlots {
 LossValues overlapped_step(AutoEncoder& model, Adam& opt, const LossTargets& batch, Rng& uv, const StepLoss& loss) {
   const bool sharded = loss.shard.global > 0 && batch_comm().size() > 1;
   const ShardedSums order(sharded ? loss.shard.global : 0);  // the ranks' sums in the batch's tree
-  const InjectNan fault = take_injected_nan();
-  const LossValues v = forward_loss(model, batch, uv, loss, fault);  // the whole batch's, on every rank
+  const LossValues v = forward_loss(model, batch, uv, loss);  // the whole batch's, on every rank
   {
     StageTimer timer("backward");  // and Adam inside it
     opt.zero_grad();
     opt.begin_step();
-    CompletedSlots completed(model, opt, loss.where, fault, sharded);
+    CompletedSlots completed(model, opt, loss.where, sharded);
     backward(v.total, [&](TensorImpl& leaf) {
       const int64_t slot = opt.slot_of(&leaf);
       if (slot >= 0) completed.add(size_t(slot));

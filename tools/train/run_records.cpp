@@ -53,7 +53,7 @@ std::string csv_header(const LossWeights& w) {
   return h + "\n";
 }
 
-std::string csv_values(const LossSums& s, size_t terms) {
+static std::string csv_values(const LossSums& s, size_t terms) {
   std::string out;
   char buf[32];
   for (size_t i = 0; i <= terms; ++i) {
@@ -61,6 +61,18 @@ std::string csv_values(const LossSums& s, size_t terms) {
     out += s.count > 0 ? buf : ",";
   }
   return out;
+}
+
+std::string metrics_row(int64_t epoch, double lr, const LossSums& train, const LossSums& test) {
+  char head[48];
+  std::snprintf(head, sizeof head, "%lld,%.9g", (long long)epoch, lr);
+  return head + csv_values(train, train.sum.size() - 1) + csv_values(test, train.sum.size() - 1) + "\n";
+}
+
+std::string timing_row(int64_t epoch, double seconds, double shapes) {
+  char row[96];
+  std::snprintf(row, sizeof row, "%lld,%.3f,%.2f\n", (long long)epoch, seconds, shapes / seconds);
+  return row;
 }
 
 std::string first_rows(const std::filesystem::path& path, int64_t rows, const std::string& header, bool strict) {

@@ -25,9 +25,11 @@ struct LossSums {
 std::string exact(double x);
 
 // metrics.csv: "epoch,lr,train_loss,train_<term>...,test_loss,test_<term>..." for the terms with a
-// non-zero weight, and one epoch's values after "epoch,lr" (empty cells without samples).
+// non-zero weight, and one epoch's row (empty test cells without test samples).
 std::string csv_header(const LossWeights& w);
-std::string csv_values(const LossSums& s, size_t terms);
+std::string metrics_row(int64_t epoch, double lr, const LossSums& train, const LossSums& test);
+// timing.csv's row: "epoch,seconds,shapes_per_second".
+std::string timing_row(int64_t epoch, double seconds, double shapes);
 
 // `header` and the first `rows` rows of the CSV file at path (a missing file has none). With
 // `strict`, fewer rows than that is an error: the file lost epochs that the checkpoint has.

@@ -2,7 +2,7 @@
 // trains on, and a stop every rank agrees on. With one process the shard is the whole batch.
 //
 // Rank r trains on shapes [lo, hi) of each global batch of m shapes: node r of the batch's sum tree
-// (core/tree_sum.h's tree_shards(m, R)), so that the ranks' partial sums, added in that tree's
+// (core/batch_comm.h's tree_shards(m, R)), so that the ranks' partial sums, added in that tree's
 // order, have the single process's bits at any R and any m. The shards are as even as nodes of the
 // tree can be: equal when R is a power of two dividing m, else the largest under twice m / R (16
 // shapes over 3 ranks: 4, 4 and 8). A rank left without shapes (m < R, e.g. an epoch's short

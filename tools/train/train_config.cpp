@@ -1,7 +1,10 @@
 // train_config.cpp: TrainConfig <-> config.json (every setting of a run, so --resume needs no flags).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <initializer_list>
 #include <limits>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/io/json.h"
@@ -9,6 +12,47 @@
 #include "tools/train/train_config.h"
 
 namespace qloss {
+
+static const char* kTerms[] = {"chamfer", "quadric", "surface", "normal", "l1"};
+
+static double* term(LossWeights& w, const std::string& name) {
+  double* slots[] = {&w.chamfer, &w.quadric, &w.surface, &w.normal, &w.l1};
+  for (int i = 0; i < 5; ++i)
+    if (name == kTerms[i]) return slots[i];
+  return nullptr;
+}
+
+LossWeights parse_loss_weights(const std::string& spec) {
+  LossWeights w{0, 0, 0, 0, 0};
+  std::stringstream in(spec);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const size_t eq = item.find('=');
+    QLOSS_CHECK(eq != std::string::npos, "--loss: '", item, "' is not name=weight (names: chamfer, quadric, surface, normal, l1)");
+    double* slot = term(w, item.substr(0, eq));
+    QLOSS_CHECK(slot, "--loss: unknown term '", item.substr(0, eq), "' (names: chamfer, quadric, surface, normal, l1)");
+    const std::string value = item.substr(eq + 1);
+    size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    QLOSS_CHECK(used == value.size() && !value.empty() && std::isfinite(v) && v >= 0.0, "--loss: weight '", value,
+                "' of ", item.substr(0, eq), " is not a number >= 0");
+    *slot = v;
+  }
+  QLOSS_CHECK(w.chamfer + w.quadric + w.surface + w.normal + w.l1 > 0.0, "--loss: every weight is 0 in '", spec, "'");
+  return w;
+}
+
+std::string format_loss_weights(const LossWeights& w) {
+  LossWeights copy = w;
+  std::ostringstream s;
+  for (int i = 0; i < 5; ++i) s << (i ? "," : "") << kTerms[i] << "=" << *term(copy, kTerms[i]);
+  return s.str();
+}
 
 std::string config_to_json(const TrainConfig& c) {
   Json m = Json::object();
@@ -121,7 +165,7 @@ TrainConfig config_from_json(const std::string& text, const std::string& path) {
       c.normals = choice(j, "normals", {"area", "uniform"}) == "uniform" ? NormalWeighting::Uniform : NormalWeighting::Area;
     c.init = choice(j, "init", {"paper", "pytorch"});
     if (j.find("bn_stats")) c.bn_stats = choice(j, "bn_stats", {"ema", "recompute"});
-    if (j.find("kernels")) parse_kernels(choice(j, "kernels", {"plain", "fast"}), c.kernels);
+    if (j.find("kernels")) c.kernels = choice(j, "kernels", {"plain", "fast"}) == "plain" ? Kernels::plain : Kernels::fast;
     c.epochs = integer_in(j, "epochs", 0, 1000000);
     c.batch = integer_in(j, "batch", 2, 100000);
     c.lr = real_in(j, "lr", 1e-12, 10.0);
@@ -142,5 +186,17 @@ TrainConfig config_from_json(const std::string& text, const std::string& path) {
 }
 
 TrainConfig load_config(const std::string& path) { return config_from_json(read_file_bytes(path), path); }
+
+void settle_time_budget(TrainConfig& c, double setup_seconds, double epoch_seconds) {
+  const double fit = std::floor((c.time_budget - setup_seconds) / std::max(epoch_seconds, 1e-9));
+  c.epochs = std::clamp<int64_t>(int64_t(std::min(fit, 1e9)), 1, std::max<int64_t>(c.epochs, 1));
+  if (c.lr_step_fraction > 0) c.lr_step = std::max<int64_t>(1, std::llround(c.lr_step_fraction * double(c.epochs)));
+  char schedule[96] = "";
+  if (c.lr_step_fraction > 0)
+    std::snprintf(schedule, sizeof schedule, "; the lr x %g every %lld epochs", c.lr_decay, (long long)c.lr_step);
+  std::fprintf(stderr, "--time-budget %.0fs: loading took %.1fs and the first epoch %.1fs, so %lld epochs%s (config.json)\n",
+               c.time_budget, setup_seconds, epoch_seconds, (long long)c.epochs, schedule);
+  c.time_budget = c.lr_step_fraction = 0.0;
+}
 
 }  // namespace qloss

@@ -30,7 +30,7 @@ struct TrainConfig {
   NormalWeighting normals = NormalWeighting::Area;  // of the normal loss's vertex normals (--normals)
   std::string init = "paper";  // paper or pytorch (nn/layers.h, InitScheme)
   // ema: BatchNorm's running statistics are PyTorch's moving averages (momentum 0.1). recompute:
-  // before each test evaluation and checkpoint, nn/update_bn.h recomputes them for the epoch's final
+  // before each test evaluation and checkpoint, tools/train/update_bn.h recomputes them for the epoch's final
   // weights over up to 64 train shapes (evenly spread over the train split). Training itself uses batch
   // statistics either way, so the weights are the same; only eval-mode outputs differ.
   std::string bn_stats = "ema";
@@ -57,11 +57,21 @@ struct TrainConfig {
   std::function<void(int64_t epoch, double seconds)> on_epoch;
 };
 
+// --loss "chamfer=1,quadric=0.5" -> weights (terms not named are 0); throws on unknown names or
+// bad numbers. format_loss_weights is the inverse, every term named (config.json's "loss").
+LossWeights parse_loss_weights(const std::string& spec);
+std::string format_loss_weights(const LossWeights& w);
+
 std::string config_to_json(const TrainConfig& c);
 // Every setting is checked against the ranges the train flags accept, so a hand-edited or
 // corrupt config.json cannot ask for a model or a batch larger than those. `path` names the file
 // in errors; load_config reads it (refusing a missing, empty or non-regular file by name).
 TrainConfig config_from_json(const std::string& text, const std::string& path);
 TrainConfig load_config(const std::string& path);
+
+// --time-budget, after the first epoch: epochs = how many fit c.time_budget seconds when loading
+// took `setup_seconds` and an epoch (its test loss and checkpoint included) `epoch_seconds` — at
+// least 1, at most c.epochs — and lr_step with it; printed, then the budget cleared (see above).
+void settle_time_budget(TrainConfig& c, double setup_seconds, double epoch_seconds);
 
 }  // namespace qloss

@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "nn/layers.h"
-#include "nn/update_bn.h"
+#include "tools/train/update_bn.h"
 #include "tools/train/augment.h"
 #include "tools/train/batch.h"
 
@@ -44,6 +44,22 @@ TrainData load_train_data(const TrainConfig& c) {
   for (const Sample& s : d.train) d.train_topology.push_back(mesh_topology(s.F, s.V.rows()));
   for (const Sample& s : d.test) d.test_topology.push_back(mesh_topology(s.F, s.V.rows()));
   return d;
+}
+
+LossTargets train_batch(const TrainData& d, const TrainConfig& c, const std::vector<Variant>& order, int64_t epoch,
+                        int64_t lo, int64_t hi) {
+  std::vector<MatrixX3d> V;
+  std::vector<MeshBatchItem> items;
+  for (int64_t k = lo; k < hi; ++k) {
+    const Sample& s = d.train[size_t(order[size_t(k)].sample)];
+    Rng aug = Rng(uint64_t(c.seed), 3).split((uint64_t(epoch) << 32) | uint64_t(k));
+    V.push_back(c.augment ? augment_vertices(s.V, order[size_t(k)], aug) : s.V);
+  }
+  for (int64_t k = lo; k < hi; ++k) {
+    const size_t s = size_t(order[size_t(k)].sample);
+    items.push_back({&V[size_t(k - lo)], &d.train[s].F, &d.train_topology[s]});
+  }
+  return make_targets(items, c.normals);
 }
 
 void init_model(AutoEncoder& model, const TrainConfig& c) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "losses/targets.h"
+#include "tools/train/augment.h"
 #include "tools/train/run_records.h"
 #include "tools/train/sample.h"
 #include "tools/train/train_config.h"
@@ -23,13 +24,18 @@ struct TrainData {
 // vertices than k) is a usage error (exit 2); a damaged sample file is a failure (exit 1).
 TrainData load_train_data(const TrainConfig& c);
 
+// The shapes order[lo, hi) of an epoch's order as a batch, each augmented (with c.augment) by
+// Rng(seed, 3).split(epoch << 32 | its position in the epoch).
+LossTargets train_batch(const TrainData& d, const TrainConfig& c, const std::vector<Variant>& order, int64_t epoch,
+                        int64_t lo, int64_t hi);
+
 // The model as run_training starts it: parameters drawn from Rng(seed, 1) by c.init's scheme.
 void init_model(AutoEncoder& model, const TrainConfig& c);
 
 // The mean loss terms over the test split, in eval mode, without gradients.
 LossSums test_loss(AutoEncoder& model, const TrainData& d, const TrainConfig& c);
 
-// --bn-stats recompute: BatchNorm's running statistics for the current weights (nn/update_bn.h),
+// --bn-stats recompute: BatchNorm's running statistics for the current weights (tools/train/update_bn.h),
 // from up to 64 train shapes spread evenly over the split, as is (no augmentation), with eval's
 // inputs: the decoder's regular uv grid and the encoder's fixed point subset.
 void recompute_bn(AutoEncoder& model, const TrainData& d, const TrainConfig& c);

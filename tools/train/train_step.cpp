@@ -12,14 +12,6 @@
 
 namespace qloss {
 
-static InjectNan g_fault = InjectNan::None;
-void inject_nan_next_step(InjectNan what) { g_fault = what; }
-InjectNan take_injected_nan() {
-  const InjectNan f = g_fault;
-  g_fault = InjectNan::None;
-  return f;
-}
-
 LossValues checked_loss(const Tensor& Y, const LossTargets& t, const StepLoss& loss) {
   LossValues v = combined_loss(Y, t, loss.weights, loss.reduction, loss.l1_reduction);
   for (auto& [name, value] : v.terms)
@@ -28,12 +20,19 @@ LossValues checked_loss(const Tensor& Y, const LossTargets& t, const StepLoss& l
   return v;
 }
 
-void update_slot(AutoEncoder& model, Adam& opt, size_t slot, const std::string& where, InjectNan fault) {
+LossValues forward_loss(AutoEncoder& model, const LossTargets& batch, Rng& uv, const StepLoss& loss) {
+  Tensor Y = model.forward(batch.points, &uv, loss.shard);
+  plant_nan(InjectNan::Loss, Y.data());  // testing (inject_nan.h)
+  StageTimer timer("loss");  // the stages of `qloss bench` (core/profile.h)
+  return checked_loss(Y, batch, loss);
+}
+
+void update_slot(AutoEncoder& model, Adam& opt, size_t slot, const std::string& where) {
   StageTimer optimiser("optimiser");
   Adam::Slot& s = opt.slots()[slot];
-  if (fault == InjectNan::Grad && slot == 0) s.param.grad_data()[0] = NAN;
+  if (slot == 0) plant_nan(InjectNan::Grad, s.param.grad_data());
   bool finite = opt.update(slot);  // false: a NaN or Inf in the gradient or the new value
-  if (fault == InjectNan::Param && slot == 0) s.param.data()[0] = NAN, finite = false;  // as if Adam made it
+  if (slot == 0 && plant_nan(InjectNan::Param, s.param.data())) finite = false;  // as if Adam made it
   if (!finite) {  // name the tensor and the element, and stop
     check_finite_gradient(s, where);
     check_finite_state(model, where);
@@ -41,24 +40,16 @@ void update_slot(AutoEncoder& model, Adam& opt, size_t slot, const std::string& 
   s.param.zero_grad();
 }
 
-LossValues forward_loss(AutoEncoder& model, const LossTargets& batch, Rng& uv, const StepLoss& loss, InjectNan fault) {
-  Tensor Y = model.forward(batch.points, &uv, loss.shard);
-  if (fault == InjectNan::Loss) Y.data()[0] = NAN;
-  StageTimer timer("loss");  // the stages of `qloss bench` (core/profile.h)
-  return checked_loss(Y, batch, loss);
-}
-
 LossValues textbook_step(AutoEncoder& model, Adam& opt, const LossTargets& batch, Rng& uv, const StepLoss& loss) {
   QLOSS_CHECK(batch_comm().size() == 1, "the textbook step runs in one process");
-  const InjectNan fault = take_injected_nan();
-  const LossValues v = forward_loss(model, batch, uv, loss, fault);  // forward, loss
+  const LossValues v = forward_loss(model, batch, uv, loss);  // forward, loss
   {
     StageTimer timer("backward");
     opt.zero_grad();
     Tensor(v.total).backward();  // every gradient, kept
   }
   opt.begin_step();  // update: Adam over every parameter
-  for (size_t slot = 0; slot < opt.slots().size(); ++slot) update_slot(model, opt, slot, loss.where, fault);
+  for (size_t slot = 0; slot < opt.slots().size(); ++slot) update_slot(model, opt, slot, loss.where);
   StageTimer timer("optimiser");
   check_finite_buffers(model, loss.where);
   return v;

@@ -9,6 +9,7 @@
 #include "losses/combined.h"
 #include "nn/adam.h"
 #include "nn/autoencoder.h"
+#include "tools/train/inject_nan.h"
 
 namespace qloss {
 
@@ -21,37 +22,23 @@ struct StepLoss {
   BatchShard shard = {};  // data-parallel: this rank's part of the batch (tools/train/overlap.h)
 };
 
-// The combined loss of one forward pass; throws naming `where` and the term if a value is not finite.
-LossValues checked_loss(const Tensor& Y, const LossTargets& t, const StepLoss& loss);
-
 // One optimisation step on `batch`, with the decoder's uv drawn from `uv`; returns the loss values
-// of its forward pass. Throws, naming the step and the loss term or the tensor, when a loss value, a
-// gradient, a parameter or a buffer is not finite (nn/finite.h): training stops before a fault can
-// reach a checkpoint.
-//   plain tier (core/kernels.h): textbook_step, below.
-//   fast tier: overlapped_step (tools/train/overlap.h) — Adam inside the backward sweep, and with
-//   MPI ranks the gradients' sums across ranks overlapping it. The same parameters, bit for bit, as
-//   textbook_step in the fast tier (tests/tools/test_train.cpp).
+// of its forward pass. A value that is not finite throws, naming the step and the term or tensor
+// (nn/finite.h), before it can reach a checkpoint. The plain tier runs textbook_step; the fast tier
+// overlapped_step (tools/train/overlap.h): Adam inside the backward sweep — the same parameters,
+// bit for bit, as textbook_step in the fast tier (tests/tools/test_train.cpp).
 LossValues train_step(AutoEncoder& model, Adam& opt, const LossTargets& batch, Rng& uv, const StepLoss& loss);
 
 // The step as a textbook writes it: forward, loss, backward (Tensor::backward: every gradient
 // kept), then Adam over every parameter. One process only.
 LossValues textbook_step(AutoEncoder& model, Adam& opt, const LossTargets& batch, Rng& uv, const StepLoss& loss);
 
-// Testing only (qloss train --inject-nan WHAT@STEP): the next step plants a NaN in its
-// reconstruction (so the loss is NaN), in the first parameter's gradient after backward, or in
-// the first parameter after Adam's update — to see each check stop training. The one hook: set
-// before a step, cleared by it.
-enum class InjectNan { None, Loss, Grad, Param };
-void inject_nan_next_step(InjectNan what);
-InjectNan take_injected_nan();  // the planted fault, once (the steps call it)
+// The combined loss of one forward pass; throws naming `where` and the term if a value is not finite.
+LossValues checked_loss(const Tensor& Y, const LossTargets& t, const StepLoss& loss);
 
-// The forward pass and its checked loss, shared by both step kinds (timed as the "loss" stage);
-// `fault` Loss plants its NaN in the reconstruction first.
-LossValues forward_loss(AutoEncoder& model, const LossTargets& batch, Rng& uv, const StepLoss& loss, InjectNan fault);
-
-// Adam's update of one parameter (slot) with its finiteness checks, then its gradient dropped: the
-// one update both step kinds run. `fault` is the step's --inject-nan.
-void update_slot(AutoEncoder& model, Adam& opt, size_t slot, const std::string& where, InjectNan fault);
+// The pieces both steps share: the forward pass and its checked loss (timed as `qloss bench`'s
+// "loss" stage); Adam's update of one parameter (slot) with its checks, then its gradient dropped.
+LossValues forward_loss(AutoEncoder& model, const LossTargets& batch, Rng& uv, const StepLoss& loss);
+void update_slot(AutoEncoder& model, Adam& opt, size_t slot, const std::string& where);
 
 }  // namespace qloss

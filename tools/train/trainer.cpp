@@ -5,13 +5,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <iterator>
-
-#include <signal.h>
 
 #include "core/batch_comm.h"
 #include "core/error.h"
@@ -21,9 +17,9 @@
 #include "nn/adam.h"
 #include "nn/checkpoint.h"
 #include "tools/train/augment.h"
-#include "tools/train/batch.h"
 #include "tools/train/progress.h"
 #include "tools/train/shard.h"
+#include "tools/train/stop_signals.h"
 #include "tools/train/train_data.h"
 #include "tools/train/trained_model.h"
 
@@ -31,50 +27,10 @@ namespace qloss {
 
 namespace fs = std::filesystem;
 
-// SIGINT (Ctrl-C), SIGTERM (kill, scancel, docker stop, a preemption) and SIGUSR1 (Slurm's
-// --signal before a time limit) ask for a checkpoint and a clean stop while training runs: the
-// handler only records the signal (SA_RESETHAND: a second one has the default action, the process
-// ends at once). SA_RESTART: a system call the signal lands in (a write of a checkpoint) goes on.
-static volatile std::sig_atomic_t g_stop_signal = 0;
-
-static void on_stop_signal(int signal) { g_stop_signal = signal; }
-
-class StopSignals {
- public:
-  StopSignals() {
-    g_stop_signal = 0;
-    struct sigaction action {};
-    action.sa_handler = on_stop_signal;
-    action.sa_flags = SA_RESETHAND | SA_RESTART;
-    sigemptyset(&action.sa_mask);
-    for (size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &action, &before_[i]);
-  }
-  ~StopSignals() {
-    for (size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &before_[i], nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-
- private:
-  static constexpr int kSignals[] = {SIGINT, SIGTERM, SIGUSR1};
-  struct sigaction before_[std::size(kSignals)];
-};
-
-static const char* signal_name(int signal) {
-  return signal == SIGTERM ? "SIGTERM" : signal == SIGUSR1 ? "SIGUSR1" : "interrupted (SIGINT)";
-}
-
 static const std::string& metadata(const std::map<std::string, std::string>& meta, const std::string& key) {
   auto it = meta.find(key);
   QLOSS_CHECK(it != meta.end(), "checkpoint metadata has no '", key, "'");
   return it->second;
-}
-
-// --time-budget: the epoch count that fits `budget` seconds when loading took `setup` seconds and
-// an epoch (with its test loss and checkpoint) `epoch_seconds`; at least 1, at most `most`.
-static int64_t epochs_in_budget(double budget, double setup, double epoch_seconds, int64_t most) {
-  const double fit = std::floor((budget - setup) / std::max(epoch_seconds, 1e-9));
-  return std::clamp<int64_t>(int64_t(std::min(fit, 1e9)), 1, std::max<int64_t>(most, 1));
 }
 
 int run_training(const TrainConfig& config, bool resume) {
@@ -136,7 +92,7 @@ int run_training(const TrainConfig& config, bool resume) {
   // (any_rank_stops) after each step and before each epoch, then the line saying how to go on.
   int64_t steps_here = 0;
   auto asked_to_stop = [&] {
-    return g_stop_signal ? int(g_stop_signal) : c.stop_after_steps > 0 && steps_here >= c.stop_after_steps ? SIGINT : 0;
+    return StopSignals::caught() ? StopSignals::caught() : c.stop_after_steps > 0 && steps_here >= c.stop_after_steps ? SIGINT : 0;
   };
   auto stopped = [&](int signal) {
     double saved = 0.0;  // the other ranks wait for rank 0's checkpoint: mpirun ends a job when a rank exits non-zero
@@ -169,18 +125,7 @@ int run_training(const TrainConfig& config, bool resume) {
       // This rank's shapes of the batch, augmented (the whole batch with one rank).
       const int64_t first = position * c.batch, end = std::min<int64_t>(int64_t(order.size()), first + c.batch);
       const Shard mine = shard_of(end - first, rank, ranks);
-      std::vector<MatrixX3d> V;
-      std::vector<MeshBatchItem> items;
-      for (int64_t k = first + mine.lo; k < first + mine.hi; ++k) {
-        Rng aug = Rng(uint64_t(c.seed), 3).split((uint64_t(epoch) << 32) | uint64_t(k));
-        V.push_back(c.augment ? augment_vertices(d.train[size_t(order[size_t(k)].sample)].V, order[size_t(k)], aug)
-                              : d.train[size_t(order[size_t(k)].sample)].V);
-      }
-      for (int64_t k = first + mine.lo; k < first + mine.hi; ++k) {
-        const size_t s = size_t(order[size_t(k)].sample);
-        items.push_back({&V[size_t(k - first - mine.lo)], &d.train[s].F, &d.train_topology[s]});
-      }
-      const LossTargets t = make_targets(items, c.normals);
+      const LossTargets t = train_batch(d, c, order, epoch, first + mine.lo, first + mine.hi);
       Rng uv = Rng(uint64_t(c.seed), 4).split(uint64_t(global_step));
       const std::string where = "epoch " + std::to_string(epoch + 1) + ", batch " + std::to_string(position + 1);
       if (c.inject_nan_step == global_step + 1) inject_nan_next_step(c.inject_nan);  // testing
@@ -211,30 +156,13 @@ int run_training(const TrainConfig& config, bool resume) {
     const LocalPass alone;  // rank 0 alone, on whole batches
     if (c.bn_stats == "recompute") recompute_bn(model, d, c);
     const LossSums test = test_loss(model, d, c);
-    const size_t terms = train_sums.sum.size() - 1;
-    char lr[32];
-    std::snprintf(lr, sizeof lr, "%.9g", opt.options.lr);
-    metrics += std::to_string(epoch + 1) + "," + lr + csv_values(train_sums, terms) +
-               (test.count > 0 ? csv_values(test, terms) : std::string(terms + 1, ',')) + "\n";
-    write_file_atomically((run / "metrics.csv").string(), metrics);
-    char row[96];
-    std::snprintf(row, sizeof row, "%lld,%.3f,%.2f\n", (long long)epoch + 1, bar.elapsed(),
-                  train_sums.count / bar.elapsed());
-    write_file_atomically((run / "timing.csv").string(), timing += row);
+    write_file_atomically((run / "metrics.csv").string(), metrics += metrics_row(epoch + 1, opt.options.lr, train_sums, test));
+    write_file_atomically((run / "timing.csv").string(), timing += timing_row(epoch + 1, bar.elapsed(), train_sums.count));
     bar.finish("train " + loss_text(train_sums, last) + (test.count > 0 ? " | test " + loss_text(test, last) : ""));
     train_sums = LossSums();
     save(epoch + 1, 0, global_step);
-    if (c.time_budget > 0) {  // the first epoch here: fix the count, and config.json with it
-      // The bar has timed this epoch, its test loss and its checkpoint included.
-      const double took = bar.elapsed() * double(batches) / double(std::max<int64_t>(1, steps_here));
-      c.epochs = epochs_in_budget(c.time_budget, setup_seconds, took, c.epochs);
-      if (c.lr_step_fraction > 0) c.lr_step = std::max<int64_t>(1, std::llround(c.lr_step_fraction * double(c.epochs)));
-      char schedule[96] = "";
-      if (c.lr_step_fraction > 0)
-        std::snprintf(schedule, sizeof schedule, "; the lr x %g every %lld epochs", c.lr_decay, (long long)c.lr_step);
-      std::fprintf(stderr, "--time-budget %.0fs: loading took %.1fs and epoch %lld %.1fs, so %lld epochs%s (config.json)\n",
-                   c.time_budget, setup_seconds, (long long)epoch + 1, took, (long long)c.epochs, schedule);
-      c.time_budget = c.lr_step_fraction = 0.0;
+    if (c.time_budget > 0) {  // the first epoch: fix the count (the bar timed its test loss and checkpoint too)
+      settle_time_budget(c, setup_seconds, bar.elapsed() * double(batches) / double(std::max<int64_t>(1, steps_here)));
       write_file_atomically(config_path, config_to_json(c));
     }
     if (c.on_epoch) c.on_epoch(epoch + 1, bar.elapsed());
@@ -242,7 +170,5 @@ int run_training(const TrainConfig& config, bool resume) {
   if (writer) std::fprintf(stderr, "done: %s (metrics.csv, last.safetensors)\n", c.out.c_str());
   return 0;
 }
-
-bool stopped_by_signal(int code) { return code == 128 + SIGINT || code == 128 + SIGTERM || code == 128 + SIGUSR1; }
 
 }  // namespace qloss

@@ -1,5 +1,5 @@
 // surface.cpp: minimum point-to-triangle distance over a vertex's incident faces, with backward.
-#include "losses/surface.h"
+#include "losses/compare/surface.h"
 
 #include <limits>
 

@@ -1,5 +1,5 @@
 // l1.cpp: the L1 loss, composed from core ops.
-#include "losses/l1.h"
+#include "losses/compare/l1.h"
 
 #include "core/error.h"
 #include "core/ops.h"

@@ -1,5 +1,5 @@
 // update_bn.cpp: see update_bn.h.
-#include "nn/update_bn.h"
+#include "tools/train/update_bn.h"
 
 #include <algorithm>
 #include <vector>

@@ -1,5 +1,5 @@
 // normal.cpp: the fused normal error with its backward.
-#include "losses/normal.h"
+#include "losses/compare/normal.h"
 
 #include <cmath>
 
