@@ -56,7 +56,7 @@ static const StageInfo kStages[] = {
     {"knn", "k nearest neighbours of each EdgeConv layer in its input's feature space (forward only)"},
     {"edge features", "the EdgeConv layers: the edge features [f_i, f_j - f_i] of every point and neighbour\n"
                       "                  through the 1x1 conv, batch norm, LeakyReLU, max over the neighbours\n"
-                      "                  (one fused op per layer, nn/edge_conv.h)"},
+                      "                  (nn/edge_conv.h; in the fast tier one fused op per layer)"},
     {"encoder convs", "the rest of the encoder: conv5, batch norm, LeakyReLU, max over the points; Linear,\n"
                       "                  batch norm, ReLU"},
     {"decoder", "the AtlasNet forward: random uv, the patch MLPs, concatenation"},
@@ -91,8 +91,8 @@ static const char* kBenchHelp =
     "  --json FILE     also write the figures as JSON\n"
     "  --ops           split the backward by op: each op's gradient as a stage \"backward: OP\" (the op\n"
     "                  names of core/op_list.h), after the table's stages; \"backward\" keeps the rest.\n"
-    "                  The decoder's patches, whose backwards run one per thread (core/autograd.h's\n"
-    "                  NodeGroup), are one stage, \"backward: groups at once\"\n\n"
+    "                  In the fast tier the decoder's patches, whose backwards run one per thread\n"
+    "                  (core/fast/wave_sweep.h's NodeGroup), are one stage, \"backward: groups at once\"\n\n"
     "Reported: median / min / max step time; the stages of the median step (the lower middle one for\n"
     "even S), from core/profile.h's stage timers:\n"
     "%s\n"
