@@ -37,3 +37,8 @@ add_subdirectory(fuzz)
 # case and run nothing: every TEST_CASE name must be free of ';'.
 add_test(NAME "tests: no TEST_CASE name holds a semicolon"
          COMMAND sh -c "! grep -rn --include=*.cpp 'TEST_CASE(\"[^\"]*;' '${CMAKE_CURRENT_SOURCE_DIR}'")
+
+# The plain path a reader follows (docs/READING.md) keeps to its budget, and the page quotes its
+# current count (docs/CONTRIBUTING.md, "Two tiers").
+add_test(NAME "docs: the plain path keeps to its 3,500 lines and docs/READING.md quotes its count"
+         COMMAND bash "${CMAKE_SOURCE_DIR}/tools/scripts/reading_path.sh" --check)
