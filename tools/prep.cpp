@@ -111,10 +111,7 @@ static int prep_command(int argc, char** argv) {
   mallopt(M_MMAP_MAX, 65536);  // glibc's default
   mallopt(M_MMAP_THRESHOLD, 1 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 20);
-  o.memory_room = [max_memory] {
-    const AvailableMemory m = available_memory(max_memory);
-    return MemoryRoom{m.bytes, m.detail};
-  };
+  o.memory_room = [max_memory] { return available_memory(max_memory); };
   const FolderLock lock(out, true);  // one prep per folder; an --out that cannot be written stops here
 
   std::vector<std::string> problems;

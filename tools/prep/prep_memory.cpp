@@ -43,13 +43,13 @@ MemoryNeed prep_memory_need(const std::string& path) {
   return need;
 }
 
-MemoryGate::MemoryGate(std::function<MemoryRoom()> room) : room_(std::move(room)), budget_(room_().bytes) {}
+MemoryGate::MemoryGate(std::function<AvailableMemory()> room) : room_(std::move(room)), budget_(room_().bytes) {}
 
 void MemoryGate::enter(const MemoryNeed& need, const std::string& what) {
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [&] { return in_flight_ == 0 || in_flight_ + need.bytes <= budget_; });
   if (in_flight_ == 0) {
-    const MemoryRoom now = room_();
+    const AvailableMemory now = room_();
     QLOSS_CHECK(need.bytes <= now.bytes, what, ": needs about ", megabytes(need.bytes), " of memory to prepare (",
                 need.from, "), more than the ", megabytes(now.bytes), " available (", now.detail,
                 "): refused before reading it (prepare it on a machine with more memory, or raise the limit)");

@@ -20,13 +20,9 @@
 #include <mutex>
 #include <string>
 
-namespace qloss {
+#include "tools/memory.h"
 
-// What may still be allocated (tools/memory.h's available_memory), and which bounds set it.
-struct MemoryRoom {
-  int64_t bytes = 0;
-  std::string detail;
-};
+namespace qloss {
 
 // What preparing a source needs: the estimate in bytes and the counts it is from, for messages.
 struct MemoryNeed {
@@ -43,15 +39,16 @@ std::string prep_memory_rates();
 
 class MemoryGate {
  public:
-  // room: measures what is available now; called when the gate opens and whenever it is empty.
-  explicit MemoryGate(std::function<MemoryRoom()> room);
+  // room: measures what may still be allocated now (tools/memory.h's available_memory, or a test's
+  // stand-in); called when the gate opens and whenever it is empty.
+  explicit MemoryGate(std::function<AvailableMemory()> room);
   // Waits until need fits beside the sources in flight, then counts it in flight. Throws
   // qloss::Error naming `what` when need does not fit in what is available with nothing in flight.
   void enter(const MemoryNeed& need, const std::string& what);
   void leave(const MemoryNeed& need);
 
  private:
-  std::function<MemoryRoom()> room_;
+  std::function<AvailableMemory()> room_;
   int64_t budget_ = 0;    // available when the gate opened
   int64_t in_flight_ = 0; // the estimates of the sources entered and not left
   std::mutex mutex_;

@@ -39,7 +39,7 @@ struct PrepOptions {
   // a source whose memory need (PrepSource::need) is more is refused before it is read, and
   // sources run in parallel only while their needs fit together (tools/prep/prep_memory.h).
   // Empty: no check.
-  std::function<MemoryRoom()> memory_room;
+  std::function<AvailableMemory()> memory_room;
 };
 
 // One mesh to prepare: a file, or a generated part.

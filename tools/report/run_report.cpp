@@ -136,6 +136,8 @@ ReportPage run_report(const ReportOptions& o) {
   const std::string label = others.empty() ? "reconstruction" : "reconstruction: " + t.checkpoint;
   for (const Pick& p : report_picks(chamfer, o.shapes)) {
     const Sample& s = shapes[p.index];
+    // Made again when test_metrics evaluated here: a few forwards, where keeping every test shape's
+    // reconstruction would hold ~170 KB per shape of the split.
     std::vector<LabelledReconstruction> recons{{label, reconstruct(*t.model, s.V)}};
     for (size_t k = 0; k < others.size(); ++k)
       recons.push_back({"reconstruction: " + others[k].checkpoint, reconstruct(*others[k].model, s.V)});

@@ -41,12 +41,13 @@ void note_shards(int64_t batch, int64_t shapes, int ranks) {
   const int64_t last = shapes > batch ? shapes % batch : 0;  // a last batch of one shape is dropped (trainer.cpp)
   std::string note;
   bool idle = false;  // a rank without shapes in some batch
-  if (extremes(full, ranks).first != extremes(full, ranks).second) {
+  const auto [least, most] = extremes(full, ranks);
+  if (least != most) {
     std::string even;
     for (int r = 2; r <= full; ++r)
       if (extremes(full, r).first == extremes(full, r).second) even += (even.empty() ? "" : ", ") + std::to_string(r);
     note = in_shards("each batch of ", full, ranks) + " (" + even + " ranks split it evenly)";
-    idle = extremes(full, ranks).first == 0;
+    idle = least == 0;
   }
   if (last > 1 && extremes(last, ranks).first == 0) {  // a short batch: noted when a rank has no shapes
     note += (note.empty() ? "" : "; ") + in_shards("the epoch's last batch of ", last, ranks);
