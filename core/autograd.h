@@ -7,9 +7,10 @@
 //     record(y, Op::relu, {x}, [x](TensorImpl& y) { ... accumulate into grad_or_null(x) ... });
 //     return y;
 //   }
-// The Op comes from the one list of ops (core/op_list.h). record() attaches the closure only when grad mode is on and some input requires grad, so no-grad
-// work (evaluation, kNN) builds no graph at all. A closure captures its inputs by value (handles)
-// and must never capture its output (that would be a reference cycle): the output is passed in.
+// The Op comes from the one list of ops (core/op_list.h). record() attaches the closure only when
+// grad mode is on and some input requires grad, so no-grad work (evaluation, kNN) builds no graph.
+// A closure captures its inputs by value (handles) and must never capture its output (that would
+// be a reference cycle): the output is passed in.
 #pragma once
 #include <functional>
 #include <vector>

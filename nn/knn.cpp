@@ -53,8 +53,9 @@ Indices knn_plain(const Tensor& feat, int64_t k) {
 
 Indices knn(const Tensor& feat, int64_t k) {
   StageTimer timer("knn");  // `qloss bench`'s stage (core/profile.h)
-  if (KnnTape* tape = KnnTape::active()) return tape->graph(feat, k);  // testing (nn/fast/knn_fast.h)
-  return plain_kernels() ? knn_plain(feat, k) : knn_fast(feat, k);
+  auto graph = [&] { return plain_kernels() ? knn_plain(feat, k) : knn_fast(feat, k); };
+  if (KnnTape* tape = KnnTape::active()) return tape->replay_or_record(graph);  // testing (nn/fast/knn_fast.h)
+  return graph();
 }
 
 }  // namespace qloss

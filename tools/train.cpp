@@ -213,7 +213,7 @@ static TrainConfig config_from_flags(Args& a) {
   return c;
 }
 
-// Testing only: --inject-nan loss|grad|param@STEP (see train_step.h), e.g. "grad@5".
+// Testing only: --inject-nan loss|grad|param@STEP (see tools/train/inject_nan.h), e.g. "grad@5".
 static std::pair<InjectNan, int64_t> inject_nan_flag(const std::string& spec) {
   if (spec.empty()) return {InjectNan::None, 0};
   const size_t at = spec.find('@');

@@ -22,7 +22,6 @@
 #include "core/buffer.h"
 #include "core/error.h"
 #include "core/gemm.h"
-#include "core/kernels.h"
 #include "core/parallel.h"
 #include "core/profile.h"
 
@@ -274,12 +273,12 @@ KnnTape::KnnTape() : previous_(g_tape) { g_tape = this; }
 KnnTape::~KnnTape() { g_tape = previous_; }
 KnnTape* KnnTape::active() { return g_tape; }
 
-Indices KnnTape::graph(const Tensor& feat, int64_t k) {
+Indices KnnTape::replay_or_record(const std::function<Indices()>& make) {
   if (replay_) {
     QLOSS_CHECK(next_ < graphs.size(), "knn: the tape holds ", graphs.size(), " graphs");
     return graphs[next_++];
   }
-  graphs.push_back(plain_kernels() ? knn_plain(feat, k) : knn_fast(feat, k));
+  graphs.push_back(make());
   return graphs.back();
 }
 

@@ -1,6 +1,7 @@
 // fast/knn_fast.h: the fast tier's k-NN graph (nn/fast/knn_fast.cpp). Plain counterpart:
 // knn_plain (nn/knn.h); the same indices, bit for bit.
 #pragma once
+#include <functional>
 #include <vector>
 
 #include "core/tensor.h"
@@ -30,7 +31,8 @@ class KnnTape {
   }
 
   static KnnTape* active();  // the innermost live tape, or null
-  Indices graph(const Tensor& feat, int64_t k);  // the next recorded graph, or the tier's, recorded
+  // The next recorded graph when replaying; else make(), recorded.
+  Indices replay_or_record(const std::function<Indices()>& make);
 
   std::vector<Indices> graphs;
 

@@ -6,7 +6,7 @@
 // and 1e16 + 1 − 1e16 + 1, which a rank-order sum gets wrong at 4 ranks), and for counts below, at
 // and above R (some ranks own empty slices). Then the sums of a training step (core/batch_comm.h's
 // ShardedSums): for batches of 1 to 16 shapes, each rank holds the tree sum of its shard of the
-// shapes' values (core/tree_sum.h's tree_shards; a rank without shapes holds 1e30, to be left out)
+// shapes' values (core/batch_comm.h's tree_shards; a rank without shapes holds 1e30, to be left out)
 // and every rank must get the tree sum over all the batch's shapes, by sum() and by start_sum().
 // Exit 0, or 1 naming the first wrong value. Not a doctest suite: every rank is one process of the same program.
 #include <mpi.h>

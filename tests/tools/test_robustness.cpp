@@ -8,7 +8,7 @@
 // prep never interrupted (generated meshes, and real ABC meshes when ../shared has them; skipped
 // otherwise). A run with --checkpoint-every killed after a mid-epoch checkpoint resumes from it to
 // the same bytes; SIGTERM and SIGUSR1 save and stop as Ctrl-C does. A NaN planted in a loss,
-// a gradient or a parameter (--inject-nan, train_step.h) must stop training naming the step and
+// a gradient or a parameter (--inject-nan, inject_nan.h) must stop training naming the step and
 // the tensor, and leave the last good checkpoint. Degenerate meshes must be dropped at prep.
 #include <doctest/doctest.h>
 

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/io/file_bytes.h"
 #include "geometry/text_cursor.h"  // parse_double, parse_int64
+#include "tools/train/train_config.h"  // parse_loss_weights
 
 namespace qloss {
 

@@ -8,6 +8,7 @@
 #include "tools/experiment/paired_stats.h"
 #include "tools/experiment/summary_report.h"
 #include "tools/render/metrics_csv.h"
+#include "tools/train/train_config.h"  // format_loss_weights
 
 namespace qloss {
 

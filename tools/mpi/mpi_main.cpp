@@ -24,6 +24,7 @@
 
 #include "tools/commands.h"
 #include "tools/mpi/mpi_comm.h"
+#include "tools/train/stop_signals.h"
 #include "tools/train/trainer.h"
 
 namespace {

@@ -7,7 +7,8 @@ namespace qloss {
 
 static InjectNan g_fault = InjectNan::None;
 
-void inject_nan_next_step(InjectNan what) { g_fault = what; }
+NanFault::NanFault(InjectNan what) { g_fault = what; }
+NanFault::~NanFault() { g_fault = InjectNan::None; }
 
 bool plant_nan(InjectNan at, float* value) {
   if (g_fault != at || at == InjectNan::None) return false;

@@ -3,6 +3,7 @@
 
 #include <csignal>
 #include <iterator>
+#include <stdexcept>
 
 #include <signal.h>
 
@@ -14,7 +15,11 @@ static struct sigaction g_before[std::size(kSignals)];
 
 static void on_stop_signal(int signal) { g_stop_signal = signal; }
 
+static bool g_live = false;  // one at a time: g_before holds the handlers of one
+
 StopSignals::StopSignals() {
+  if (g_live) throw std::logic_error("StopSignals: one is already live");
+  g_live = true;
   g_stop_signal = 0;
   struct sigaction action {};
   action.sa_handler = on_stop_signal;
@@ -25,6 +30,7 @@ StopSignals::StopSignals() {
 
 StopSignals::~StopSignals() {
   for (size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &g_before[i], nullptr);
+  g_live = false;
 }
 
 int StopSignals::caught() { return int(g_stop_signal); }

@@ -7,7 +7,7 @@ namespace qloss {
 
 // While alive, the three signals are recorded rather than acted on (SA_RESETHAND: a second one has
 // the default action, the process ends at once; SA_RESTART: a write it lands in goes on). The
-// handlers before it are restored at its end.
+// handlers before it are restored at its end. One at a time.
 class StopSignals {
  public:
   StopSignals();

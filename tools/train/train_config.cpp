@@ -187,15 +187,15 @@ TrainConfig config_from_json(const std::string& text, const std::string& path) {
 
 TrainConfig load_config(const std::string& path) { return config_from_json(read_file_bytes(path), path); }
 
-void settle_time_budget(TrainConfig& c, double setup_seconds, double epoch_seconds) {
+void settle_time_budget(TrainConfig& c, double setup_seconds, int64_t epoch, double epoch_seconds) {
   const double fit = std::floor((c.time_budget - setup_seconds) / std::max(epoch_seconds, 1e-9));
   c.epochs = std::clamp<int64_t>(int64_t(std::min(fit, 1e9)), 1, std::max<int64_t>(c.epochs, 1));
   if (c.lr_step_fraction > 0) c.lr_step = std::max<int64_t>(1, std::llround(c.lr_step_fraction * double(c.epochs)));
   char schedule[96] = "";
   if (c.lr_step_fraction > 0)
     std::snprintf(schedule, sizeof schedule, "; the lr x %g every %lld epochs", c.lr_decay, (long long)c.lr_step);
-  std::fprintf(stderr, "--time-budget %.0fs: loading took %.1fs and the first epoch %.1fs, so %lld epochs%s (config.json)\n",
-               c.time_budget, setup_seconds, epoch_seconds, (long long)c.epochs, schedule);
+  std::fprintf(stderr, "--time-budget %.0fs: loading took %.1fs and epoch %lld %.1fs, so %lld epochs%s (config.json)\n",
+               c.time_budget, setup_seconds, (long long)epoch, epoch_seconds, (long long)c.epochs, schedule);
   c.time_budget = c.lr_step_fraction = 0.0;
 }
 

@@ -10,7 +10,7 @@
 #include "geometry/normals.h"
 #include "losses/combined.h"
 #include "nn/autoencoder.h"
-#include "tools/train/train_step.h"
+#include "tools/train/inject_nan.h"
 
 namespace qloss {
 
@@ -51,7 +51,7 @@ struct TrainConfig {
   bool augment = false;
   int64_t stop_after_steps = 0;  // testing: behave as if Ctrl-C came after this many steps (0: never)
   InjectNan inject_nan = InjectNan::None;  // testing (--inject-nan WHAT@STEP): a NaN planted in ...
-  int64_t inject_nan_step = 0;             // ... this step of the run (1 = its first), see train_step.h
+  int64_t inject_nan_step = 0;             // ... this step of the run (1 = its first), see inject_nan.h
   // Not saved: called after each finished epoch (1-based), once its files are written, with that
   // epoch's seconds (qloss experiment's progress line; tests/tools/test_soak.cpp measures each epoch).
   std::function<void(int64_t epoch, double seconds)> on_epoch;
@@ -69,9 +69,10 @@ std::string config_to_json(const TrainConfig& c);
 TrainConfig config_from_json(const std::string& text, const std::string& path);
 TrainConfig load_config(const std::string& path);
 
-// --time-budget, after the first epoch: epochs = how many fit c.time_budget seconds when loading
-// took `setup_seconds` and an epoch (its test loss and checkpoint included) `epoch_seconds` — at
-// least 1, at most c.epochs — and lr_step with it; printed, then the budget cleared (see above).
-void settle_time_budget(TrainConfig& c, double setup_seconds, double epoch_seconds);
+// --time-budget, after the first epoch this process ran (`epoch`, 1-based): epochs = how many fit
+// c.time_budget seconds when loading took `setup_seconds` and an epoch (its test loss and
+// checkpoint included) `epoch_seconds` — at least 1, at most c.epochs — and lr_step with it;
+// printed, then the budget cleared (see above).
+void settle_time_budget(TrainConfig& c, double setup_seconds, int64_t epoch, double epoch_seconds);
 
 }  // namespace qloss

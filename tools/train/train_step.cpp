@@ -8,6 +8,7 @@
 #include "core/kernels.h"
 #include "core/profile.h"
 #include "nn/finite.h"
+#include "tools/train/inject_nan.h"
 #include "tools/train/overlap.h"
 
 namespace qloss {

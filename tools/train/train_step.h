@@ -9,7 +9,6 @@
 #include "losses/combined.h"
 #include "nn/adam.h"
 #include "nn/autoencoder.h"
-#include "tools/train/inject_nan.h"
 
 namespace qloss {
 

@@ -20,6 +20,7 @@
 #include "tools/train/progress.h"
 #include "tools/train/shard.h"
 #include "tools/train/stop_signals.h"
+#include "tools/train/train_step.h"
 #include "tools/train/train_data.h"
 #include "tools/train/trained_model.h"
 
@@ -92,7 +93,8 @@ int run_training(const TrainConfig& config, bool resume) {
   // (any_rank_stops) after each step and before each epoch, then the line saying how to go on.
   int64_t steps_here = 0;
   auto asked_to_stop = [&] {
-    return StopSignals::caught() ? StopSignals::caught() : c.stop_after_steps > 0 && steps_here >= c.stop_after_steps ? SIGINT : 0;
+    if (StopSignals::caught()) return StopSignals::caught();
+    return c.stop_after_steps > 0 && steps_here >= c.stop_after_steps ? SIGINT : 0;
   };
   auto stopped = [&](int signal) {
     double saved = 0.0;  // the other ranks wait for rank 0's checkpoint: mpirun ends a job when a rank exits non-zero
@@ -128,9 +130,11 @@ int run_training(const TrainConfig& config, bool resume) {
       const LossTargets t = train_batch(d, c, order, epoch, first + mine.lo, first + mine.hi);
       Rng uv = Rng(uint64_t(c.seed), 4).split(uint64_t(global_step));
       const std::string where = "epoch " + std::to_string(epoch + 1) + ", batch " + std::to_string(position + 1);
-      if (c.inject_nan_step == global_step + 1) inject_nan_next_step(c.inject_nan);  // testing
       const BatchShard shard{mine.lo, ranks > 1 ? end - first : 0};
-      last = train_step(model, opt, t, uv, StepLoss{c.weights, c.reduction, c.l1_reduction, where, shard});
+      {
+        const NanFault fault(c.inject_nan_step == global_step + 1 ? c.inject_nan : InjectNan::None);  // testing
+        last = train_step(model, opt, t, uv, StepLoss{c.weights, c.reduction, c.l1_reduction, where, shard});
+      }
       ++steps_here;
       const int stop = any_rank_stops(asked_to_stop());
       train_sums.add(last, last.total.item(), end - first);
@@ -156,13 +160,16 @@ int run_training(const TrainConfig& config, bool resume) {
     const LocalPass alone;  // rank 0 alone, on whole batches
     if (c.bn_stats == "recompute") recompute_bn(model, d, c);
     const LossSums test = test_loss(model, d, c);
-    write_file_atomically((run / "metrics.csv").string(), metrics += metrics_row(epoch + 1, opt.options.lr, train_sums, test));
-    write_file_atomically((run / "timing.csv").string(), timing += timing_row(epoch + 1, bar.elapsed(), train_sums.count));
+    metrics += metrics_row(epoch + 1, opt.options.lr, train_sums, test);
+    write_file_atomically((run / "metrics.csv").string(), metrics);
+    timing += timing_row(epoch + 1, bar.elapsed(), train_sums.count);
+    write_file_atomically((run / "timing.csv").string(), timing);
     bar.finish("train " + loss_text(train_sums, last) + (test.count > 0 ? " | test " + loss_text(test, last) : ""));
     train_sums = LossSums();
     save(epoch + 1, 0, global_step);
     if (c.time_budget > 0) {  // the first epoch: fix the count (the bar timed its test loss and checkpoint too)
-      settle_time_budget(c, setup_seconds, bar.elapsed() * double(batches) / double(std::max<int64_t>(1, steps_here)));
+      const double took = bar.elapsed() * double(batches) / double(std::max<int64_t>(1, steps_here));
+      settle_time_budget(c, setup_seconds, epoch + 1, took);
       write_file_atomically(config_path, config_to_json(c));
     }
     if (c.on_epoch) c.on_epoch(epoch + 1, bar.elapsed());

@@ -13,13 +13,13 @@
 // one by the test loss would choose on the test set, so every command uses the final model.
 //
 // Crash safety: every file is written atomically (core/io/atomic_file.h), a first last.safetensors
-// before the first step. Killed at any moment, a run continues with --resume from its
+// before the first step, and at an epoch's end metrics.csv and timing.csv before last.safetensors,
+// so the CSVs never hold fewer epochs than the checkpoint. Killed at any moment, a run continues with --resume from its
 // last.safetensors, metrics.csv and timing.csv cut back to that checkpoint's epoch, and ends
 // bit-identical to a run never interrupted. A NaN or Inf in a loss term, a gradient, a parameter or
 // a buffer stops training with an Error naming the step and the tensor, before any checkpoint of
 // the poisoned model is written.
 #pragma once
-#include "tools/train/stop_signals.h"
 #include "tools/train/train_config.h"
 
 namespace qloss {
