@@ -8,9 +8,10 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "nn/layers.h"
-#include "tools/train/update_bn.h"
 #include "tools/train/augment.h"
 #include "tools/train/batch.h"
+#include "tools/train/train_step.h"
+#include "tools/train/update_bn.h"
 
 namespace qloss {
 
