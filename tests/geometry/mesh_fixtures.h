@@ -29,15 +29,20 @@ inline void tetrahedron(MatrixX3d& V, MatrixX3i& F) {
   F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
 }
 
-// The tetrahedron and a copy shifted by (3, 0, 0): 8 vertices, 8 faces, two components.
+// A mesh (V0, F0) and a copy of it shifted by (3, 0, 0): two components, the copy's vertices after.
+inline void two_copies(const MatrixX3d& V0, const MatrixX3i& F0, MatrixX3d& V, MatrixX3i& F) {
+  V.resize(2 * V0.rows(), 3);
+  V << V0, V0.rowwise() + Eigen::RowVector3d(3, 0, 0);
+  F.resize(2 * F0.rows(), 3);
+  F << F0, F0.array() + int(V0.rows());
+}
+
+// The tetrahedron twice (two_copies): 8 vertices, 8 faces.
 inline void two_tetrahedra(MatrixX3d& V, MatrixX3i& F) {
   MatrixX3d T;
   MatrixX3i G;
   tetrahedron(T, G);
-  V.resize(8, 3);
-  V << T, T.rowwise() + Eigen::RowVector3d(3, 0, 0);
-  F.resize(8, 3);
-  F << G, G.array() + 4;
+  two_copies(T, G, V, F);
 }
 
 // Torus with radii R > r around the z axis, nu segments around z and nv around the tube.

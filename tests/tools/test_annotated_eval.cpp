@@ -32,15 +32,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Two unit cubes, the second shifted by (3, 0, 0): 16 vertices, 24 faces, two components.
+// Two unit cubes (two_copies): 16 vertices, 24 faces, two components.
 void two_cubes(MatrixX3d& V, MatrixX3i& F) {
   MatrixX3d C;
   MatrixX3i G;
   unit_cube(C, G);
-  V.resize(16, 3);
-  V << C, C.rowwise() + Eigen::RowVector3d(3, 0, 0);
-  F.resize(24, 3);
-  F << G, G.array() + 8;
+  two_copies(C, G, V, F);
 }
 
 // The first cube's bottom face boundary (4 edges) is sharp, one of its top edges smooth; the
