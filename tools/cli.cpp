@@ -98,4 +98,16 @@ Kernels kernels_flag(Args& a) {
   return text == "plain" ? Kernels::plain : Kernels::fast;
 }
 
+std::vector<std::string> comma_list(const std::string& text, const char* flag) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = text.find(',', start);
+    out.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (out.back().empty()) throw UsageError(std::string("--") + flag + ": empty folder name in '" + text + "'");
+    if (comma == std::string::npos) return out;
+    start = comma + 1;
+  }
+}
+
 }  // namespace qloss

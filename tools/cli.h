@@ -37,4 +37,8 @@ class Args {
 
 // --kernels plain|fast (default fast): the tier that computes the model (core/kernels.h).
 Kernels kernels_flag(Args& a);
+
+// "A,B,C" -> {"A", "B", "C"}: a flag's comma-separated list; an empty item is a usage error naming
+// `flag`.
+std::vector<std::string> comma_list(const std::string& text, const char* flag);
 }  // namespace qloss

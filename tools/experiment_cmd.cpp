@@ -16,8 +16,6 @@ namespace qloss {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> comma_list(const std::string& text, const char* flag);  // train.cpp
-
 static const char* kExperimentUsage =
     "usage: qloss experiment table1 --data DIR[,DIR...] [--test DIR[,DIR...]] --out DIR [--preset lite|paper]\n"
     "                               [--epochs E] [--rows ID,ID...] [--normals uniform|area] [--batch B] [--seed S]\n"

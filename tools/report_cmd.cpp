@@ -16,8 +16,6 @@ namespace qloss {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> comma_list(const std::string& text, const char* flag);  // train.cpp
-
 static const char* kReportUsage =
     "usage: qloss report RUN_DIR|EXPERIMENT_DIR [--out FILE.html] [--shapes N] [--data DIR] [--eval EVAL_CSV]\n"
     "                    [--compare RUN[,RUN...]] [--sharp-angle DEG] [--threads T]";

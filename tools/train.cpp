@@ -133,19 +133,6 @@ static const char* kTrainHelp =
     "rank; rank 0 alone writes RUN_DIR and evaluates the test split. A signal to any rank stops every\n"
     "rank after the same step, and rank 0 saves.\n";
 
-// "A,B,C" -> {"A", "B", "C"}; an empty item is a usage error naming `flag`.
-std::vector<std::string> comma_list(const std::string& text, const char* flag) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = text.find(',', start);
-    out.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (out.back().empty()) throw UsageError(std::string("--") + flag + ": empty folder name in '" + text + "'");
-    if (comma == std::string::npos) return out;
-    start = comma + 1;
-  }
-}
-
 static TrainConfig config_from_flags(Args& a) {
   TrainConfig c;
   const std::string data = a.text("data", "");  // required: checked after Args::finish, so unknown flags come first

@@ -20,8 +20,8 @@
 #include "tools/train/progress.h"
 #include "tools/train/shard.h"
 #include "tools/train/stop_signals.h"
-#include "tools/train/train_step.h"
 #include "tools/train/train_data.h"
+#include "tools/train/train_step.h"
 #include "tools/train/trained_model.h"
 
 namespace qloss {
